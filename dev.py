@@ -69,7 +69,7 @@ def main(argv: list[str]) -> int:
         return _run([PY, "-m", "workbook", "figures", "--out", "figures", *rest], env=env)
     env["MPLBACKEND"] = "Agg"
     env.setdefault("WORKBOOK_ANIMATION_MODE", "static")
-    rc = _run([PY, "-m", "pytest", "tests", "notebooks", "--nbval-lax",
+    rc = _run([PY, "-m", "pytest", "tests", "notebooks", "--nbval-lax", "--nbval-current-env",
                "-p", "no:cacheprovider", *rest], env=env)
     if rc == 5:
         print("pytest collected no tests: treating this as a failure")
