@@ -16,7 +16,8 @@ from ._checks import check_finite_array, check_positive
 from .impulse import ImpulseLaw
 from .plants import DampedMass, PiecewiseConstantDamping
 
-__all__ = ["DATA_DIR", "load_json", "NumericalExample", "numerical_example"]
+__all__ = ["DATA_DIR", "load_json", "NumericalExample", "numerical_example",
+           "run_numerical_example", "summary_table", "format_table"]
 
 #: Folder of the parameter files (``data/`` at the repository root).
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
@@ -93,3 +94,45 @@ def numerical_example(path: str = "partI_numerical_example.json") -> NumericalEx
         settle_band=check_positive(_value(d, "settle_band"), "settle_band"),
         provenance={k: v.get("provenance", "") for k, v in d.items() if isinstance(v, dict)},
     )
+
+
+def run_numerical_example(ex: NumericalExample | None = None, **law_overrides) -> dict:
+    """Simulate the example for every alpha, ideal and sampled.
+
+    Returns ``{(alpha, "ideal" | "sampled"): result}``. Keyword overrides
+    replace fields of both laws (e.g. ``x_deadband=0`` to remove dead bands).
+    """
+    from .impulse import SampledImpulseController, simulate_ideal
+    from .simulate import simulate_sampled
+    ex = ex or numerical_example()
+    out = {}
+    for a in ex.alphas:
+        out[(a, "ideal")] = simulate_ideal(ex.plant, ex.law(a, "ideal", **law_overrides), ex.x0, ex.t_final)
+        ctrl = SampledImpulseController(ex.law(a, "sampled", **law_overrides), ex.dt)
+        out[(a, "sampled")] = simulate_sampled(ex.plant, ctrl, ex.x0, ex.t_final, ex.dt)
+    return out
+
+
+def summary_table(results: dict, settle_band: float) -> list[dict]:
+    """One row per result of :func:`run_numerical_example`: impulse counts,
+    settling time (s) into ``|x| <= settle_band`` (m), final error (m), termination."""
+    rows = []
+    for (a, kind), r in results.items():
+        rows.append({"alpha": a, "law": kind, "impulses": r.n_impulses,
+                     "control (i)": r.count("i"), "control (ii)": r.count("ii"),
+                     "settling time (s)": r.settling_time(settle_band),
+                     "final |x| (m)": abs(float(r.final_state[0])),
+                     "final |v| (m/s)": abs(float(r.final_state[1])),
+                     "termination": r.termination})
+    return rows
+
+
+def format_table(rows: list[dict]) -> str:
+    """Plain-text table of :func:`summary_table` rows (numbers to 3 significant digits)."""
+    if not rows:
+        return ""
+    keys = list(rows[0])
+    cells = [[k for k in keys]] + [[f"{r[k]:.3g}" if isinstance(r[k], float) else str(r[k])
+                                    for k in keys] for r in rows]
+    widths = [max(len(c[i]) for c in cells) for i in range(len(keys))]
+    return "\n".join("  ".join(c[i].rjust(widths[i]) for i in range(len(keys))) for c in cells)

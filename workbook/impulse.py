@@ -77,19 +77,21 @@ def beta_min(D_max: float) -> float:
     return check_positive(D_max, "D_max") / 2.0
 
 
-def cycle_ratio(alpha: float, beta: float, D):
+def cycle_ratio(alpha, beta, D):
     """Cycle map of the combined law (our addition, see notebook 03).
 
     One cycle, stop at ``x*`` -> kick (ii) -> crossing -> reversal (i) ->
     next stop, maps ``|x*|`` to ``rho |x*|`` with
-    ``rho = (2 alpha - 1) (2 beta / D - 1)``. ``D`` may be an array.
+    ``rho = (2 alpha - 1) (2 beta / D - 1)``. Arguments broadcast as arrays.
     """
-    alpha = check_range(alpha, "alpha", 0.5, 1.0)
-    beta = check_positive(beta, "beta")
-    D = np.asarray(D, dtype=float)
-    if np.any(D <= 0):
+    a, b, d = (np.asarray(v, dtype=float) for v in (alpha, beta, D))
+    if np.any(~(a > 0.5) | ~(a < 1.0)):
+        raise ValueError("alpha must lie in (0.5, 1.0) (eq. (6))")
+    if np.any(~(b > 0)):
+        raise ValueError("beta must be > 0")
+    if np.any(~(d > 0)):
         raise ValueError("D must be > 0")
-    r = (2 * alpha - 1) * (2 * beta / D - 1)
+    r = (2 * a - 1) * (2 * b / d - 1)
     return float(r) if r.ndim == 0 else r
 
 
