@@ -1,0 +1,360 @@
+"""Widget explorers: sliders that re-simulate and redraw in place.
+
+:class:`PartIExplorer` (notebook 12) varies alpha, beta, the damping range,
+the initial state and the dead band / stop threshold of the impulse law and
+shows, together, the phase plane, the time response, the impulse count and
+the admissible alpha-beta region with the current design marked.
+
+Drawing. The figure is a plain Agg :class:`matplotlib.figure.Figure` (no
+pyplot, no interactive backend, no ``ipympl``) drawn once with the plotting
+helpers of :mod:`workbook.figures.partI`; a slider change re-simulates, moves
+the existing artists (``set_data``) and re-renders the figure into the PNG of
+an ``ipywidgets.Image``. The design-region panel is redrawn only when the
+damping range changes. ``last_redraw_s`` holds the time of the last update;
+``python -m workbook bench`` reports it.
+
+The explorers compute nothing themselves beyond what they plot: simulations
+are :func:`workbook.impulse.simulate_ideal` (exact) or
+:func:`workbook.simulate.simulate_sampled` (10 kHz law).
+"""
+from __future__ import annotations
+
+import io
+import math
+import time
+
+import numpy as np
+
+from ._checks import check_finite_array, check_positive, check_range
+from .examples import numerical_example
+from .figures import COLORS, STYLE
+from .impulse import HybridResult, ImpulseLaw, SampledImpulseController, beta_interval, simulate_ideal
+from .plants import DampedMass, PiecewiseConstantDamping
+from .simulate import simulate_sampled
+
+__all__ = ["partI_damping", "partI_simulate", "PartIExplorer"]
+
+_KINDS = ("exact", "sampled")
+
+
+def partI_damping(D_min: float, D_max: float, t_final: float = 1.0, period: float = 0.4,
+                  step: float = 0.01) -> DampedMass:
+    """Damped mass whose ``D(t)`` sweeps ``[D_min, D_max]`` like the numerical example.
+
+    ``D(t) = mean + amp sin(2 pi t / period)`` held over ``step`` (s), with
+    ``mean = (D_min + D_max)/2`` and ``amp = (D_max - D_min)/2``; constant
+    ``D`` when ``D_min == D_max``.
+
+    Parameters
+    ----------
+    D_min, D_max : float
+        Damping range (1/s), ``0 < D_min <= D_max``.
+    t_final, period, step : float
+        Length of the profile, period of the sweep and hold time (s), > 0.
+    """
+    D_min = check_positive(D_min, "D_min")
+    D_max = check_positive(D_max, "D_max")
+    if D_min > D_max:
+        raise ValueError(f"D_min must be <= D_max, got D_min={D_min} > D_max={D_max}")
+    t_final, period, step = (check_positive(t_final, "t_final"), check_positive(period, "period"),
+                             check_positive(step, "step"))
+    if D_min == D_max:
+        return DampedMass(D_min)
+    mean, amp = (D_min + D_max) / 2, (D_max - D_min) / 2
+    prof = PiecewiseConstantDamping.staircase(
+        lambda t: mean + amp * np.sin(2 * np.pi * t / period), t_final, step,
+        description=f"D(t) = {mean:g} + {amp:g} sin(2 pi t / {period:g} s), held over {step * 1e3:g} ms")
+    return DampedMass(prof, D_min=D_min, D_max=D_max)
+
+
+def partI_simulate(alpha: float, beta: float, D_min: float, D_max: float, x0, v_stop: float,
+                   x_deadband: float, kind: str = "exact", t_final: float = 1.0,
+                   dt: float = 1e-4):
+    """One run of the impulse law for the explorer's settings.
+
+    Parameters
+    ----------
+    alpha : float
+        ``0.5 < alpha < 1``.
+    beta : float
+        > 0 (1/s).
+    D_min, D_max : float
+        Damping range (1/s), see :func:`partI_damping`.
+    x0 : array_like, shape (2,)
+        Initial ``[x (m), v (m/s)]``.
+    v_stop : float
+        Stop-detector threshold (m/s), > 0.
+    x_deadband : float
+        Position dead band (m), >= 0; the velocity dead band is ``v_stop``.
+    kind : {"exact", "sampled"}
+        Exact hybrid simulation or the sampled law at ``1/dt``.
+    t_final, dt : float
+        Simulated time and sample time (s), > 0.
+
+    Returns
+    -------
+    HybridResult or SampledResult
+    """
+    if kind not in _KINDS:
+        raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
+    plant = partI_damping(D_min, D_max, t_final)
+    law = ImpulseLaw(alpha=alpha, beta=beta, v_stop=v_stop, x_deadband=x_deadband,
+                     v_deadband=v_stop, max_impulses=2000)
+    x0 = check_finite_array(x0, "x0", shape=(2,))
+    if kind == "exact":
+        return simulate_ideal(plant, law, x0, t_final)
+    return simulate_sampled(plant, SampledImpulseController(law, dt), x0, t_final, dt)
+
+
+def _dense(result, n: int = 1500):
+    """(t, x, v) with both sides of every impulse jump (for drawing)."""
+    if isinstance(result, HybridResult):
+        t = np.union1d(np.linspace(0.0, result.t_final, n), result.seg_t)
+        xv = result.evaluate(t)
+        if result.impulses:
+            pre = np.array([[p.t, p.x, p.v_before] for p in result.impulses]).T
+            order = np.argsort(np.concatenate([t, pre[0]]), kind="stable")
+            t = np.concatenate([t, pre[0]])[order]
+            xv = np.concatenate([xv, pre[1:]], axis=1)[:, order]
+        return t, xv
+    return result.t, result.x
+
+
+def _events(result):
+    return result.impulses if isinstance(result, HybridResult) else result.events
+
+
+class PartIExplorer:
+    """Part I explorer: impulse law under uncertain damping, with widgets.
+
+    Parameters
+    ----------
+    alpha, beta : float
+        Initial design (default: 0.9 and 20 1/s, the numerical example).
+    D_range : (float, float)
+        Initial damping range (1/s), default the example's ``[20, 35]``.
+    x0 : (float, float)
+        Initial state ``[x (m), v (m/s)]``, default ``[-0.3, 20]``.
+    v_stop : float
+        Stop threshold and velocity dead band (m/s), default 0.05.
+    x_deadband : float
+        Position dead band (m), default 1e-4.
+    kind : {"exact", "sampled"}
+        Simulation used, default exact.
+
+    Attributes
+    ----------
+    widget : ipywidgets.VBox
+        Display this (it is also the explorer's ``_ipython_display_``).
+    figure : matplotlib.figure.Figure
+        The figure behind the image (can be shown or saved directly).
+    result : HybridResult or SampledResult
+        The last simulation.
+    last_redraw_s : float
+        Wall-clock time (s) of the last :meth:`update` (simulate + draw + PNG).
+    """
+
+    def __init__(self, alpha: float = 0.9, beta: float = 20.0, D_range=(20.0, 35.0),
+                 x0=(-0.3, 20.0), v_stop: float = 0.05, x_deadband: float = 1e-4,
+                 kind: str = "exact"):
+        import ipywidgets as w
+        D_range = check_finite_array(D_range, "D_range", shape=(2,))
+        x0 = check_finite_array(x0, "x0", shape=(2,))
+        self.params = dict(alpha=check_range(alpha, "alpha", 0.5, 1.0),
+                           beta=check_positive(beta, "beta"),
+                           D_min=float(D_range[0]), D_max=float(D_range[1]),
+                           x=float(x0[0]), v=float(x0[1]),
+                           v_stop=check_positive(v_stop, "v_stop"),
+                           x_deadband=check_positive(x_deadband, "x_deadband", allow_zero=True),
+                           kind=kind)
+        if kind not in _KINDS:
+            raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
+        if not 0 < D_range[0] <= D_range[1]:
+            raise ValueError(f"D_range must satisfy 0 < D_min <= D_max, got {tuple(D_range)}")
+        lay = w.Layout(width="340px")
+        st = {"description_width": "110px"}
+        self.sliders = {
+            "alpha": w.FloatSlider(value=alpha, min=0.51, max=0.99, step=0.01, description="α",
+                                   continuous_update=False, layout=lay, style=st),
+            "beta": w.FloatSlider(value=beta, min=1.0, max=80.0, step=0.5, description="β (1/s)",
+                                  continuous_update=False, layout=lay, style=st),
+            "D": w.FloatRangeSlider(value=tuple(D_range), min=1.0, max=80.0, step=0.5,
+                                    description="D range (1/s)", continuous_update=False,
+                                    layout=lay, style=st),
+            "x": w.FloatSlider(value=x0[0], min=-1.0, max=1.0, step=0.01, description="x(0) (m)",
+                               continuous_update=False, layout=lay, style=st),
+            "v": w.FloatSlider(value=x0[1], min=-30.0, max=30.0, step=0.5, description="ẋ(0) (m/s)",
+                               continuous_update=False, layout=lay, style=st),
+            "v_stop": w.FloatLogSlider(value=v_stop, base=10, min=-4, max=0, step=0.1,
+                                       description="threshold (m/s)", continuous_update=False,
+                                       layout=lay, style=st, readout_format=".1e"),
+            "x_deadband": w.FloatLogSlider(value=max(x_deadband, 1e-6), base=10, min=-6, max=-1,
+                                           step=0.1, description="dead band (m)",
+                                           continuous_update=False, layout=lay, style=st,
+                                           readout_format=".1e"),
+            "kind": w.ToggleButtons(options=list(_KINDS), value=kind, description="simulation",
+                                    style=st),
+        }
+        self.info = w.HTML()
+        self.image = w.Image(format="png", layout=w.Layout(width="820px"))
+        for s in self.sliders.values():
+            s.observe(self._on_change, names="value")
+        self._build_figure()
+        self.widget = w.VBox([w.HBox([w.VBox(list(self.sliders.values())[:4]),
+                                      w.VBox(list(self.sliders.values())[4:])]),
+                              self.info, self.image])
+        self.widget.add_class("workbook-explorer-partI")
+        self.update()
+
+    # -- figure
+    def _build_figure(self):
+        import matplotlib
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        from .figures.partI import plot_design_region, plot_phase, plot_time_response
+        p = self.params
+        with matplotlib.rc_context(STYLE):
+            fig = Figure(figsize=(10.0, 6.2), dpi=82, layout="constrained")
+            FigureCanvasAgg(fig)
+            gs = fig.add_gridspec(2, 2)
+            ax_ph = fig.add_subplot(gs[0, 0])
+            ax_reg = fig.add_subplot(gs[0, 1])
+            sub = gs[1, :].subgridspec(1, 2)
+            ax_x, ax_v = fig.add_subplot(sub[0, 0]), fig.add_subplot(sub[0, 1])
+            r = partI_simulate(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),
+                               p["v_stop"], p["x_deadband"], p["kind"])
+            plot_phase(r, ax=ax_ph, mark_impulses=False)
+            plot_time_response(r, axes=(ax_x, ax_v))
+            ax_x.set_xlabel("time t (s)")
+            self._lines = {"phase": ax_ph.lines[0], "x": ax_x.lines[0], "v": ax_v.lines[0]}
+            for ctrl, (m, c) in {"i": ("v", COLORS["impulse_i"]), "ii": ("^", COLORS["impulse_ii"])}.items():
+                self._lines["ph_" + ctrl], = ax_ph.plot([], [], m, color=c, ms=5, ls="none",
+                                                        label=f"control ({ctrl})")
+                self._lines["t_" + ctrl], = ax_v.plot([], [], m, color=c, ms=4, ls="none")
+            self._lines["start"], = ax_ph.plot([], [], "ko", ms=4, label="initial state")
+            ax_ph.legend(loc="upper right", fontsize=7)
+            self._band = ax_x.axhspan(-p["x_deadband"], p["x_deadband"], color=COLORS["region"],
+                                      alpha=0.5, lw=0)
+        self.figure, self._axes = fig, dict(phase=ax_ph, region=ax_reg, x=ax_x, v=ax_v)
+        self._region_key = None
+        self._draw_region()
+
+    def _draw_region(self):
+        """Redraw the design-region panel if the damping range changed; cache its pixels.
+
+        The panel (contours, labels: the slowest part of the figure) is
+        rendered once per damping range and pasted back as pixels on every
+        other update; only the design marker is drawn on top.
+        """
+        from .figures.partI import plot_design_region
+        p = self.params
+        ax = self._axes["region"]
+        top = max(3 * p["D_max"], 1.1 * p["beta"])
+        key = (p["D_min"], p["D_max"])
+        if key == self._region_key and top <= ax.get_ylim()[1]:
+            return
+        ax.set_visible(True)
+        ax.cla()
+        plot_design_region(p["D_min"], p["D_max"], ax=ax, n=80)
+        ax.set_ylim(0, max(top, ax.get_ylim()[1]))
+        self._lines["design"], = ax.plot([], [], "o", ms=8, mec="k", zorder=5, animated=True)
+        self.figure.canvas.draw()
+        if self.figure.get_layout_engine() is not None:
+            self.figure.set_layout_engine("none")  # freeze the layout: no re-layout per update
+            self.figure.canvas.draw()
+        # the panel with its tick labels, title and legend, clipped to its grid cell
+        from matplotlib.transforms import Bbox
+        r = self.figure.canvas.get_renderer()
+        tb = ax.get_tightbbox(r)
+        left = self._axes["phase"].get_tightbbox(r).x1 + 1
+        below = max(self._axes["x"].get_tightbbox(r).y1, self._axes["v"].get_tightbbox(r).y1) + 1
+        W, H = self.figure.bbox.width, self.figure.bbox.height
+        box = Bbox([[max(tb.x0, left), max(tb.y0, below)], [min(tb.x1, W), min(tb.y1, H)]])
+        self._region_bg = self.figure.canvas.copy_from_bbox(box)
+        ax.set_visible(False)
+        self._region_key = key
+
+    def _render(self) -> bytes:
+        """Draw the figure (region panel from its cached pixels) and encode it as PNG."""
+        from PIL import Image
+        canvas = self.figure.canvas
+        canvas.draw()
+        canvas.restore_region(self._region_bg)
+        self._axes["region"].draw_artist(self._lines["design"])
+        buf = io.BytesIO()
+        Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buf, format="png", compress_level=1)
+        return buf.getvalue()
+
+    # -- updates
+    def _on_change(self, change):
+        s = self.sliders
+        self.params.update(alpha=s["alpha"].value, beta=s["beta"].value,
+                           D_min=float(s["D"].value[0]), D_max=float(s["D"].value[1]),
+                           x=s["x"].value, v=s["v"].value, v_stop=s["v_stop"].value,
+                           x_deadband=s["x_deadband"].value, kind=s["kind"].value)
+        self.update()
+
+    def set(self, **params) -> float:
+        """Move the sliders (names as in :attr:`sliders`) and return the redraw time (s).
+
+        Each change triggers one :meth:`update`, as in the browser.
+        """
+        unknown = set(params) - set(self.sliders)
+        if unknown:
+            raise ValueError(f"parameters must be among {sorted(self.sliders)}, got {sorted(unknown)}")
+        for k, v in params.items():
+            self.sliders[k].value = v
+        return self.last_redraw_s
+
+    def update(self) -> float:
+        """Re-simulate with :attr:`params`, move the artists, render; return the time (s)."""
+        t0 = time.perf_counter()
+        p = self.params
+        ax = self._axes
+        if p["D_min"] <= 0 or p["D_min"] > p["D_max"]:
+            raise ValueError(f"D range must satisfy 0 < D_min <= D_max, got {p['D_min']}, {p['D_max']}")
+        r = partI_simulate(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),
+                           p["v_stop"], p["x_deadband"], p["kind"])
+        self.result = r
+        t, xv = _dense(r)
+        L = self._lines
+        L["phase"].set_data(xv[0], xv[1])
+        L["x"].set_data(t, xv[0])
+        L["v"].set_data(t, xv[1])
+        L["start"].set_data([p["x"]], [p["v"]])
+        ev = _events(r)
+        for ctrl in ("i", "ii"):
+            e = [(q.t, q.x, q.v_before) for q in ev if q.control == ctrl]
+            a = np.array(e).reshape(-1, 3).T
+            L["ph_" + ctrl].set_data(a[1], a[2])
+            L["t_" + ctrl].set_data(a[0], a[2])
+        self._band.set_y(-p["x_deadband"])  # axhspan is a Rectangle (matplotlib >= 3.9)
+        self._band.set_height(2 * p["x_deadband"])
+        for k in ("phase", "x", "v"):
+            ax[k].relim()
+            ax[k].autoscale_view()
+        self._draw_region()
+        lo, hi = beta_interval(p["alpha"], p["D_min"], p["D_max"])
+        inside = lo < p["beta"] < hi
+        L["design"].set_data([p["alpha"]], [p["beta"]])
+        L["design"].set_color(COLORS["third"] if inside else COLORS["impulse_i"])
+        L["design"].set_markeredgecolor("k")
+        self.image.value = self._render()
+        n_i, n_ii = sum(q.control == "i" for q in ev), sum(q.control == "ii" for q in ev)
+        band = 0.01 * max(abs(p["x"]), 1e-3)
+        ts = r.settling_time(band)
+        status = "inside" if inside else "outside"
+        rng = f"({lo:.3g}, {hi:.3g})" if lo < hi else "empty"
+        self.last_redraw_s = time.perf_counter() - t0
+        self.info.value = (
+            f"<b>impulses:</b> {n_i + n_ii} (control (i): {n_i}, control (ii): {n_ii}); "
+            f"<b>termination:</b> {getattr(r, 'termination', '-')}; "
+            f"<b>settling (1 % of |x(0)|):</b> {'not settled' if math.isnan(ts) else f'{ts:.3f} s'}; "
+            f"<b>admissible β for this α:</b> {rng} 1/s, design is <b>{status}</b>; "
+            f"<span style='color:gray'>redraw {self.last_redraw_s * 1e3:.0f} ms</span>")
+        return self.last_redraw_s
+
+    def _ipython_display_(self):
+        from IPython.display import display
+        display(self.widget)
