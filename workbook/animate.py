@@ -611,7 +611,12 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     slowdown = check_positive(slowdown, "slowdown")
     if isinstance(fps, bool) or not isinstance(fps, int) or not 5 <= fps <= 60:
         raise ValueError(f"fps must be an integer in [5, 60], got {fps!r}")
-    t_sim = min(float(r.t_final) if hasattr(r, "t_final") else float(r.t[-1]) for r in results)
+    from .impulse import HybridResult
+    from .simulate import SampledResult
+    for r in results:
+        if not isinstance(r, (HybridResult, SampledResult)):
+            raise ValueError(f"result must be a HybridResult or a SampledResult, got {type(r).__name__}")
+    t_sim = min(float(r.t_final) if isinstance(r, HybridResult) else float(r.t[-1]) for r in results)
     if t_end is None:
         last = [e.t for r in results for e in (getattr(r, "impulses", None) or getattr(r, "events", []))]
         t_end = min(t_sim, (max(last) if last else t_sim) + 0.1)
