@@ -41,8 +41,29 @@ def _partI_rows(repeat: int):
     return rows
 
 
+def _explorer_rows(repeat: int):
+    """Redraw time of the Part I explorer per slider change (simulate + draw + PNG)."""
+    from .explorers import PartIExplorer
+    ex = PartIExplorer()
+    rows = []
+    cases = [("alpha", (0.6, 0.9)), ("beta", (25.0, 20.0)), ("v_stop", (0.01, 0.05)),
+             ("x", (-0.5, -0.3)), ("D", ((15.0, 40.0), (20.0, 35.0)))]
+    for name, values in cases:
+        best = float("inf")
+        for _ in range(repeat):
+            for v in values:
+                best = min(best, ex.set(**{name: v}))
+        note = "redraws the design region" if name == "D" else "in-place artists, cached region"
+        rows.append((f"Explorer  Part I redraw, slider {name}", best, None if name == "D" else 0.100, note))
+    ex.set(kind="sampled")
+    best = min(ex.set(alpha=a) for a in (0.6, 0.9) * repeat)
+    rows.append(("Explorer  Part I redraw, slider alpha (sampled 10 kHz)", best, 0.100,
+                 "simulation in the loop"))
+    return rows
+
+
 #: Sections in print order; later parts append theirs.
-SECTIONS: list[Callable[[int], list]] = [_partI_rows]
+SECTIONS: list[Callable[[int], list]] = [_partI_rows, _explorer_rows]
 
 
 def run(quick: bool = False) -> list:
