@@ -81,3 +81,14 @@ def test_ideal_needs_piecewise_constant_damping():
     plant = DampedMass(lambda t: 10.0 + 0 * t, D_min=5.0, D_max=20.0)
     with pytest.raises(ValueError, match="PiecewiseConstantDamping"):
         simulate_ideal(plant, ImpulseLaw(0.7, 20.0), [0, 1], 1.0)
+
+
+def test_exercise_checkers_accept_solutions_and_reject_wrong_answers(capsys):
+    from workbook.exercises import check
+    assert check("1.1", 20 / 0.3) and not check("1.1", 50.0)
+    assert check("3.1", True) and not check("3.1", False)
+    assert check("3.2", lambda r: r / (2 * (r - 1))) and not check("3.2", lambda r: 0.7)
+    assert check("4.2", 5) and not check("4.2", 4) and not check("4.2", "five")
+    assert "Hint" in capsys.readouterr().out
+    with pytest.raises(ValueError, match="exercise must be one of"):
+        check("9.9", 1)
