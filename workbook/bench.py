@@ -62,8 +62,33 @@ def _explorer_rows(repeat: int):
     return rows
 
 
+def _partII_rows(repeat: int):
+    """Part II: bisection times at T = 1 ms and 0.1 ms, lifted vs sparse LP at N = 500."""
+    from .lp import FAST_SOLVERS, min_time, solve_profile
+    from .stickslip import load_two_mass
+    p = load_two_mass()
+    rows, r = [], [None]
+    t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-3)), 1)
+    rows.append(("Part II bisection T=1 ms, default solvers (HiGHS first)", t, 1.0,
+                 f"N={r[0].N}, {r[0].n_solves} LPs"))
+    t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-3, solvers=FAST_SOLVERS)), repeat)
+    rows.append(("Part II bisection T=1 ms, Clarabel first", t, 1.0, f"N={r[0].N}, {r[0].n_solves} LPs"))
+    t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-4, solvers=FAST_SOLVERS, coarse_T=1e-3,
+                                                  time_limit=5.0)), 1)
+    und = f", undecided {r[0].undecided}" if r[0].undecided else ""
+    rows.append(("Part II bisection T=0.1 ms, Clarabel first, 1 ms bracket", t, 10.0,
+                 f"N={r[0].N}, {r[0].n_solves} LPs{und}"))
+    res = {}  # N = 500 is feasible at T = 1.6 ms (t_f = 0.8 s)
+    for form in ("lifted", "sparse"):
+        res[form] = best_of(lambda: solve_profile(p, 500, T=1.6e-3, form=form, solvers=FAST_SOLVERS), repeat)
+    rows.append(("Part II one LP N=500, lifted form (4)-(7)", res["lifted"], None, "build + solve"))
+    rows.append(("Part II one LP N=500, sparse form", res["sparse"], res["lifted"] / 20,
+                 f"lifted/sparse = {res['lifted'] / res['sparse']:.1f}x (goal >= 20x)"))
+    return rows
+
+
 #: Sections in print order; later parts append theirs.
-SECTIONS: list[Callable[[int], list]] = [_partI_rows, _explorer_rows]
+SECTIONS: list[Callable[[int], list]] = [_partI_rows, _explorer_rows, _partII_rows]
 
 
 def run(quick: bool = False) -> list:
