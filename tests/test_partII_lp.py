@@ -1,0 +1,164 @@
+"""Part II: discretisation, lifted and sparse LP, bisection, robust design, CSV, CLI."""
+import numpy as np
+import pytest
+
+from workbook.lp import (FAST_SOLVERS, decimate, design_model, discretize, lifted_lp, min_time,
+                         predict_states, read_profile_csv, solve_profile, verify_profile,
+                         write_profile_csv)
+from workbook.sensitivity import augmented_model, fc_sensitivity, final_state_k_derivative
+from workbook.stickslip import load_two_mass
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_two_mass()
+
+
+@pytest.fixture(scope="module")
+def small(params):
+    """A short maneuver so that N stays small: 0.05 rad with T = 5 ms."""
+    return params.replace(x_f=0.05, T=5e-3)
+
+
+def test_discretisation_matches_python_control(params):
+    import control as ct
+    pl = params.plant()
+    Ad, Bd = discretize(pl.A, pl.B, 1e-3)
+    sysd = ct.c2d(ct.ss(pl.A, pl.B.reshape(4, 1), np.eye(4), np.zeros((4, 1))), 1e-3, method="zoh")
+    assert np.allclose(Ad, sysd.A, rtol=1e-12, atol=1e-14)
+    assert np.allclose(Bd, sysd.B.ravel(), rtol=1e-10, atol=1e-14)
+
+
+def test_lifted_matches_recursion(params):
+    m = design_model(params)
+    N = 12
+    L = lifted_lp(m, N, eps_velocity=0.0)
+    u = np.linspace(params.fs, params.Umax, N)
+    x = predict_states(m.Ad, m.Bd, u, params.fc, m.x0)
+    # eq. (6): G u = x(N+1) - A^N x1 + sum A^{N-k} B fc  with x_f := x(N+1)
+    r_at = L.r - m.x_target + x[:, -1]
+    assert np.allclose(L.G @ u, r_at, atol=1e-12)
+    # eq. (7): -omega1(k) <= -eps rows, here eps = 0: V u - h = -omega1(k) for k = 2..N
+    assert np.allclose((L.V @ u - L.h)[1:], -x[2, 1:N], atol=1e-12)
+    assert (L.V @ u - L.h)[0] == pytest.approx(-(u[0] - params.fs))
+
+
+def test_lifted_and_sparse_agree(small):
+    for N in (30, 60):
+        a = solve_profile(small, N, form="lifted", solvers=FAST_SOLVERS)
+        b = solve_profile(small, N, form="sparse", solvers=FAST_SOLVERS)
+        assert a.feasible == b.feasible and a.decided
+        if a.feasible:
+            assert np.allclose(a.x[:, -1], b.x[:, -1], atol=1e-6)
+            assert np.allclose(b.x[:, -1], design_model(small).x_target, atol=1e-6)
+
+
+@pytest.fixture(scope="module")
+def nominal(small):
+    return min_time(small, solvers=FAST_SOLVERS)
+
+
+def test_bisection_boundary(small, nominal):
+    assert nominal.t_min >= nominal.lower_bound
+    a = solve_profile(small, nominal.N, solvers=("HIGHS",))
+    b = solve_profile(small, nominal.N - 1, solvers=("HIGHS",))
+    assert a.feasible is True and b.feasible is False
+    assert nominal.n_solves == len(nominal.history)
+
+
+def test_profile_respects_constraints(small, nominal):
+    u = nominal.u
+    assert np.all(u >= -1e-12) and np.all(u <= small.Umax * (1 + 1e-9))     # eq. (8)
+    assert u[0] >= small.fs * (1 - 1e-6)                                      # eq. (7), row 1
+    assert np.all(nominal.x[2, 1:-1] >= small.eps_velocity * (1 - 1e-3) - 1e-9)
+
+
+def test_exact_simulation_reaches_target(small, nominal):
+    v = verify_profile(small, nominal.u, nominal.T, t_after=0.2)
+    assert np.abs(v.final_error).max() < 1e-3 * small.x_f + 1e-6
+
+
+def test_robust_sensitivity_zero(small):
+    r = min_time(small, design="robust", solvers=FAST_SOLVERS)
+    nom = min_time(small, solvers=FAST_SOLVERS)
+    assert r.t_min >= nom.t_min
+    assert abs(r.x[4, -1]) < 1e-6 * np.abs(r.x[4]).max() + 1e-9
+    pl = small.plant()
+    # independent check: finite difference of the final state w.r.t. k
+    d_rob = final_state_k_derivative(pl, r.u, r.T)
+    d_nom = final_state_k_derivative(pl, nom.u, nom.T)
+    assert np.abs(d_rob[:2]).max() < 1e-3 * np.abs(d_nom[:2]).max()
+
+
+def test_sensitivity_states_match_finite_difference(params):
+    pl = params.plant()
+    aug = augmented_model(pl)
+    Ad, Bd = discretize(aug.A, aug.B, 1e-3)
+    u = np.r_[np.full(30, params.Umax), np.full(100, params.fc * 1.5)]
+    x = predict_states(Ad, Bd, u, params.fc, np.zeros(6))
+    fd = final_state_k_derivative(pl, u, 1e-3)
+    assert x[4, -1] == pytest.approx(fd[1], rel=1e-5)
+    assert -params.J2 / params.J1 * x[4, -1] == pytest.approx(fd[0], rel=1e-5)   # eq. (14)
+
+
+def test_fc_sensitivity_independent_of_input(params):
+    pl = params.plant()
+    Ad, Bd = discretize(pl.A, pl.B, 1e-3)
+    s = fc_sensitivity(Ad, Bd, 200)
+    for u in (np.full(200, params.Umax), np.linspace(0, params.Umax, 200)):
+        h = 1e-7
+        fd = (predict_states(Ad, Bd, u, params.fc + h, np.zeros(4))[:, -1]
+              - predict_states(Ad, Bd, u, params.fc - h, np.zeros(4))[:, -1]) / (2 * h)
+        assert np.allclose(fd, s, rtol=1e-5)
+    assert np.abs(s[:2]).min() > 0
+
+
+def test_csv_round_trip(tmp_path, nominal):
+    f = tmp_path / "p.csv"
+    ud = decimate(nominal.u, 5)
+    write_profile_csv(f, ud, 5 * nominal.T)
+    assert f.read_text().splitlines()[0] == "t_s,u_Nm"
+    t, u, T = read_profile_csv(f)
+    assert np.array_equal(u, ud) and T == pytest.approx(5 * nominal.T)
+    assert np.allclose(t, 5 * nominal.T * np.arange(len(ud)))
+
+
+def test_bad_inputs(params, small):
+    with pytest.raises(ValueError, match="T"):
+        min_time(params, T=-1e-3)
+    with pytest.raises(ValueError, match="Umax"):
+        params.replace(Umax=params.fc)
+    with pytest.raises(ValueError, match="fs"):
+        params.replace(fs=params.fc / 2)
+    with pytest.raises(ValueError, match="not reachable"):
+        min_time(small, solvers=FAST_SOLVERS, N_max=12)
+    with pytest.raises(ValueError, match="x_f"):
+        min_time(small, x_f=-1.0)
+
+
+def test_tiny_time_limit_reports_status(params):
+    r = solve_profile(params, 3000, T=2.5e-4, solvers=("HIGHS",), time_limit=1e-4)
+    assert r.status in ("time_limit", "unknown", "error") and r.feasible is None
+    assert r.wall_time < 30
+
+
+def test_cli_round_trip(tmp_path):
+    from workbook.__main__ import main
+    out = tmp_path / "prof.csv"
+    from workbook.examples import DATA_DIR
+    import json
+    d = json.loads((DATA_DIR / "two_mass.json").read_text())
+    d["x_f"]["value"] = 0.05
+    pf = tmp_path / "p.json"
+    pf.write_text(json.dumps(d))
+    assert main(["lp", "--design", "nominal", "--params", str(pf), "--T", "0.005", "--fast",
+                 "--decimate", "2", "--out", str(out)]) == 0
+    t, u, T = read_profile_csv(out)
+    assert T == pytest.approx(0.01)
+    assert main(["lp", "--params", str(tmp_path / "missing.json"), "--out", str(out)]) == 1
+    with pytest.raises(SystemExit) as e:
+        main(["lp", "--T", "-1", "--out", str(out)])
+    assert e.value.code == 2
+    d["k"]["value"] = -1
+    pf.write_text(json.dumps(d))
+    assert main(["lp", "--params", str(pf), "--out", str(out)]) == 1
