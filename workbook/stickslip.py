@@ -549,26 +549,40 @@ def _first_crossing(p, mode, x0, u, h, g, dg):
     def dgt(tau):
         return dg(p.propagate(mode, x0, u, tau))
 
+    def root(f, a, b):
+        """Root of ``f`` in ``[a, b]``; ``None`` if ``f`` (re-evaluated exactly,
+        not on the grid) does not change sign there."""
+        fa, fb = f(a), f(b)
+        if fa == 0.0:
+            return a
+        if fb == 0.0:
+            return b
+        if (fa > 0) == (fb > 0):
+            return None
+        return brentq(f, a, b, xtol=1e-18, rtol=8.9e-16)
+
     if gv[0] == 0.0 and dv[0] < 0:
         return 0.0
     for j in range(n):
         a, b = taus[j], taus[j + 1]
         if gv[j + 1] < 0:
             if gv[j] > 0:
-                return brentq(gt, a, b, xtol=1e-18, rtol=8.9e-16)
+                r = root(gt, a, b)
+                return b if r is None else r
             # gv[j] == 0 (start of segment after an event): bracket the dip
             lo = a
             if dv[j] > 0:  # rises first, then falls: find the maximum
-                if dgt(b) < 0:
-                    lo = brentq(dgt, a, b, xtol=1e-18, rtol=8.9e-16)
-                else:
+                lo = root(dgt, a, b)
+                if lo is None:
                     continue
-            return brentq(gt, lo, b, xtol=1e-18, rtol=8.9e-16) if gt(lo) > 0 else b
+            r = root(gt, lo, b) if gt(lo) > 0 else None
+            return b if r is None else r
         # both ends >= 0: a dip below zero in between has dg < 0 at a and > 0 at b
         if dv[j] < 0 < dv[j + 1]:
-            tm = brentq(dgt, a, b, xtol=1e-18, rtol=8.9e-16)
-            if gt(tm) < 0:
-                return brentq(gt, a, tm, xtol=1e-18, rtol=8.9e-16) if gv[j] > 0 else tm
+            tm = root(dgt, a, b)
+            if tm is not None and gt(tm) < 0:
+                r = root(gt, a, tm) if gv[j] > 0 else None
+                return tm if r is None else r
     return None
 
 
