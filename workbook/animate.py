@@ -710,16 +710,22 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
         on = np.zeros(n_frames + 2, dtype=bool)
         for a, b in halo_frames:
             on[a:b] = True
-        with anim.at_frame(lane["halo"], 0) as fr:
-            fr.set_property("visible", "boolean", bool(on[0]))
-        for f in range(1, n_frames + 1):
-            if on[f] != on[f - 1] or f == n_frames:
-                with anim.at_frame(lane["halo"], f) as fr:
-                    fr.set_property("visible", "boolean", bool(on[f]))
+        _visibility_keyframes(anim, lane["halo"], on, n_frames)
     vis.set_animation(anim, play=True, repetitions=1000)
     title = title or ("Part I: mass on a rail under impulse-based feedback, phase plane above ("
                       + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")
     return Clip(name, title, rec, n_frames / fps)
+
+
+def _visibility_keyframes(anim, node, on, n_frames: int) -> None:
+    """Keyframe the ``visible`` property of ``node``: at frame 0, wherever ``on``
+    changes, and at the last frame."""
+    with anim.at_frame(node, 0) as fr:
+        fr.set_property("visible", "boolean", bool(on[0]))
+    for f in range(1, n_frames + 1):
+        if on[f] != on[f - 1] or f == n_frames:
+            with anim.at_frame(node, f) as fr:
+                fr.set_property("visible", "boolean", bool(on[f]))
 
 
 def partI_clip(kind: str = "ideal") -> Clip:
@@ -841,12 +847,7 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
                 fr.set_transform(_translation(0.0, 0, 0.55) @ _rot_x(20.0 * (xs[1, f] - xs[0, f]))
                                  @ _translation(0, 0, 0.4))
         stuck = np.asarray(modes) == 0
-        with anim.at_frame(lane["brake/lit"], 0) as fr:
-            fr.set_property("visible", "boolean", bool(stuck[0]))
-        for f in range(1, n_frames + 1):
-            if stuck[f] != stuck[f - 1] or f == n_frames:
-                with anim.at_frame(lane["brake/lit"], f) as fr:
-                    fr.set_property("visible", "boolean", bool(stuck[f]))
+        _visibility_keyframes(anim, lane["brake/lit"], stuck, n_frames)
     vis.set_animation(anim, play=True, repetitions=1000)
     title = title or ("Part II: two disks on a torsional spring, brake on disk 1 lit while stuck ("
                       + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")
