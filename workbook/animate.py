@@ -623,12 +623,8 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     t_end = check_positive(t_end, "t_end")
     if t_end > t_sim + 1e-12:
         raise ValueError(f"t_end must be <= the simulated time {t_sim} s, got {t_end}")
-    mc = _import_meshcat()
+    mc, rec, vis, anim, n_frames = _new_recording(t_end, slowdown, fps)
     g = mc.geometry
-    rec = Recorder()
-    vis = mc.visualizer.Visualizer(window=rec)
-    anim = mc.animation.Animation(default_framerate=fps)
-    n_frames = max(2, int(math.ceil(t_end * slowdown * fps)))
     t_frames = np.linspace(0.0, t_end, n_frames + 1)
 
     paths = [_partI_path(r, t_end) for r in results]
@@ -715,6 +711,17 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     title = title or ("Part I: mass on a rail under impulse-based feedback, phase plane above ("
                       + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")
     return Clip(name, title, rec, n_frames / fps)
+
+
+def _new_recording(t_end: float, slowdown: float, fps: int):
+    """Meshcat module, a :class:`Recorder`, a visualizer writing into it, an
+    empty animation and the number of frames for ``t_end`` s played
+    ``slowdown`` times slower at ``fps``."""
+    mc = _import_meshcat()
+    rec = Recorder()
+    vis = mc.visualizer.Visualizer(window=rec)
+    anim = mc.animation.Animation(default_framerate=fps)
+    return mc, rec, vis, anim, max(2, int(math.ceil(t_end * slowdown * fps)))
 
 
 def _visibility_keyframes(anim, node, on, n_frames: int) -> None:
@@ -805,12 +812,8 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
     if isinstance(fps, bool) or not isinstance(fps, int) or not 5 <= fps <= 60:
         raise ValueError(f"fps must be an integer in [5, 60], got {fps!r}")
     t_end = min(float(r.t_final) for r in sims)
-    mc = _import_meshcat()
+    mc, rec, vis, anim, n_frames = _new_recording(t_end, slowdown, fps)
     g = mc.geometry
-    rec = Recorder()
-    vis = mc.visualizer.Visualizer(window=rec)
-    anim = mc.animation.Animation(default_framerate=fps)
-    n_frames = max(2, int(math.ceil(t_end * slowdown * fps)))
     tf = np.linspace(0.0, t_end, n_frames + 1)
     colors = [COLORS["main"], COLORS["second"], COLORS["third"], COLORS["muted"]]
     gap = 4.0
