@@ -63,7 +63,43 @@ def test_bisection_boundary(small, nominal):
     a = solve_profile(small, nominal.N, solvers=("HIGHS",))
     b = solve_profile(small, nominal.N - 1, solvers=("HIGHS",))
     assert a.feasible is True and b.feasible is False
+    assert a.miss <= 1e-8 and b.miss > 1e-7
     assert nominal.n_solves == len(nominal.history)
+
+
+def _linprog_feasible(model, N):
+    """Independent decision: the paper's equality form (4)-(8), unscaled and
+    unrelaxed, by scipy's HiGHS simplex (no cvxpy, no final-state miss)."""
+    from scipy.optimize import linprog
+    L = lifted_lp(model, N)
+    S = np.abs(model.x_target).max()
+    res = linprog(np.zeros(N), A_ub=L.V / model.params.Umax, b_ub=L.h / model.params.Umax,
+                  A_eq=L.G / S, b_eq=L.r / S, bounds=[(0, L.Umax)] * N, method="highs-ds")
+    assert res.status in (0, 2), res.message          # decided: feasible or infeasible
+    return res.status == 0
+
+
+def test_boundary_agrees_with_plain_feasibility_lp(small, nominal):
+    m = design_model(small)
+    assert _linprog_feasible(m, nominal.N) is True
+    assert _linprog_feasible(m, nominal.N - 1) is False
+
+
+def test_search_agrees_with_bisection(small, nominal):
+    """The miss-guided search ends where a plain bisection on feasibility ends."""
+    lo, hi = int(nominal.lower_bound / small.T), 4 * nominal.N
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if solve_profile(small, mid, solvers=FAST_SOLVERS).feasible else (mid, hi)
+    assert hi == nominal.N
+    misses = [h[4] for h in sorted(nominal.history) if h[1] == "infeasible"]
+    assert all(m > 0 for m in misses) and misses == sorted(misses, reverse=True)   # falls towards N
+
+
+def test_coarse_start_gives_the_same_boundary(small):
+    fine = min_time(small, T=small.T / 5, solvers=FAST_SOLVERS)
+    via = min_time(small, T=small.T / 5, solvers=FAST_SOLVERS, coarse_T=small.T)
+    assert via.N == fine.N and not via.undecided
 
 
 def test_profile_respects_constraints(small, nominal):
@@ -162,3 +198,9 @@ def test_cli_round_trip(tmp_path):
     d["k"]["value"] = -1
     pf.write_text(json.dumps(d))
     assert main(["lp", "--params", str(pf), "--out", str(out)]) == 1
+
+
+def test_cli_rejects_coarse_T_not_above_T(tmp_path, capsys):
+    from workbook.__main__ import main
+    assert main(["lp", "--T", "0.001", "--coarse-T", "0.0005", "--out", str(tmp_path / "p.csv")]) == 1
+    assert "--coarse-T" in capsys.readouterr().err

@@ -63,27 +63,42 @@ def _explorer_rows(repeat: int):
 
 
 def _partII_rows(repeat: int):
-    """Part II: bisection times at T = 1 ms and 0.1 ms, lifted vs sparse LP at N = 500."""
-    from .lp import FAST_SOLVERS, min_time, solve_profile
+    """Part II: search times at T = 1 ms and 0.1 ms; lifted vs sparse LP at N = 500 (goal) and 1000 (trend).
+
+    "solve" is the time of cvxpy's ``solve`` call (its canonicalisation plus the solver).
+    """
+    from .lp import DEFAULT_SOLVERS, FAST_SOLVERS, min_time, solve_profile
     from .stickslip import load_two_mass
     p = load_two_mass()
+    min_time(p, T=1e-3)                       # warm-up: imports, first solver instances
     rows, r = [], [None]
-    t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-3)), 1)
-    rows.append(("Part II bisection T=1 ms, default solvers (HiGHS first)", t, 1.0,
-                 f"N={r[0].N}, {r[0].n_solves} LPs"))
-    t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-3, solvers=FAST_SOLVERS)), repeat)
-    rows.append(("Part II bisection T=1 ms, Clarabel first", t, 1.0, f"N={r[0].N}, {r[0].n_solves} LPs"))
-    t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-4, solvers=FAST_SOLVERS, coarse_T=1e-3,
-                                                  time_limit=5.0)), 1)
-    und = f", undecided {r[0].undecided}" if r[0].undecided else ""
-    rows.append(("Part II bisection T=0.1 ms, Clarabel first, 1 ms bracket", t, 10.0,
-                 f"N={r[0].N}, {r[0].n_solves} LPs{und}"))
-    res = {}  # N = 500 is feasible at T = 1.6 ms (t_f = 0.8 s)
-    for form in ("lifted", "sparse"):
-        res[form] = best_of(lambda: solve_profile(p, 500, T=1.6e-3, form=form, solvers=FAST_SOLVERS), repeat)
-    rows.append(("Part II one LP N=500, lifted form (4)-(7)", res["lifted"], None, "build + solve"))
-    rows.append(("Part II one LP N=500, sparse form", res["sparse"], res["lifted"] / 20,
-                 f"lifted/sparse = {res['lifted'] / res['sparse']:.1f}x (goal >= 20x)"))
+    orders = (("HiGHS first (default)", DEFAULT_SOLVERS), ("Clarabel first", FAST_SOLVERS))
+    for label, solvers in orders:
+        t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-3, solvers=solvers)), repeat)
+        rows.append((f"Part II min-time search T=1 ms, {label}", t, 1.0,
+                     f"N={r[0].N}, {r[0].n_solves} LPs"))
+    for label, solvers in orders:
+        t = best_of(lambda: r.__setitem__(0, min_time(p, T=1e-4, solvers=solvers, coarse_T=1e-3,
+                                                      time_limit=10.0)), 1)
+        fine = r[0].history                   # the LPs at 0.1 ms (the 1 ms ones are counted in n_solves)
+        deciders = sorted({h[2] for h in fine})
+        und = f", undecided {r[0].undecided}" if r[0].undecided else ""
+        rows.append((f"Part II min-time search T=0.1 ms, {label}", t, 10.0,
+                     f"N={r[0].N}, {r[0].n_solves} LPs ({len(fine)} at 0.1 ms, decided by "
+                     f"{'/'.join(deciders)}){und}"))
+    for N, T, reps in ((500, 1.6e-3, repeat), (1000, 0.8e-3, 1)):   # feasible: t_f = 0.8 s
+        for label, solvers in orders:
+            res = {}
+            for form in ("lifted", "sparse"):
+                runs = [solve_profile(p, N, T=T, form=form, solvers=solvers) for _ in range(reps)]
+                res[form] = (min(x.solve_time for x in runs), min(x.wall_time for x in runs))
+            ratio, wall_ratio = res["lifted"][0] / res["sparse"][0], res["lifted"][1] / res["sparse"][1]
+            goal = res["lifted"][0] / 20 if N == 500 else None
+            rows.append((f"Part II one LP N={N}, lifted form (4)-(7), {label}", res["lifted"][0], None,
+                         f"solve; build + solve {res['lifted'][1] * 1e3:.0f} ms"))
+            rows.append((f"Part II one LP N={N}, sparse form, {label}", res["sparse"][0], goal,
+                         f"solve lifted/sparse = {ratio:.1f}x{' (goal >= 20x)' if goal else ''}; "
+                         f"build + solve {res['sparse'][1] * 1e3:.0f} ms, {wall_ratio:.1f}x"))
     return rows
 
 

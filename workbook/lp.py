@@ -6,8 +6,14 @@
 * :func:`solve_profile`: one feasibility LP in the lifted or the sparse form
   (states as variables, dynamics as equalities), modelled in cvxpy, solved by
   HiGHS with a time limit and a fallback, scaled, with the solver status.
-* :func:`min_time`: bisection on ``N`` at fixed ``T`` (the feasibility boundary
-  to one sample).
+  Feasibility is decided through the *final-state miss*: the final-state
+  equality (6) is relaxed to ``|x(N+1) - x_f| <= m`` (scaled) and ``m`` is
+  minimised. Every such LP has a solution, so no solver has to prove
+  infeasibility (slow and fragile at the boundary); ``m* = 0`` means
+  feasible, ``m* > 0`` (with the optimality certificate) infeasible, and the
+  value of ``m*`` tells the search how far the boundary is.
+* :func:`min_time`: search on ``N`` at fixed ``T`` (the feasibility boundary
+  to one sample), guided by the miss, safeguarded by bisection.
 * :func:`verify_profile`: simulation of a profile with the exact stick-slip
   simulator; :func:`decimate`, :func:`write_profile_csv`, :func:`read_profile_csv`.
 
@@ -47,10 +53,13 @@ DESIGNS = ("nominal", "robust")
 #: solution, pulse + spring-compensation ramp as in Fig. 2, not a chattering
 #: vertex), then Clarabel, then HiGHS dual simplex.
 DEFAULT_SOLVERS = ("HIGHS-ipm", "CLARABEL", "HIGHS")
-#: Faster order for notebooks and benchmarks (Clarabel decides these LPs in
-#: about 0.03 s at N = 700; cvxpy's HiGHS interface adds about 0.7 s to every
-#: infeasible solve while it fetches a dual ray).
+#: Clarabel first: about 3x faster than HiGHS's interior point on the large
+#: sparse LPs of T = 0.1 ms (N = 7200), see ``python -m workbook bench``.
 FAST_SOLVERS = ("CLARABEL", "HIGHS-ipm")
+#: Scaled final-state miss (fraction of each state's range) at or below which
+#: an LP counts as feasible, and above which it counts as infeasible; in
+#: between the LP is undecided (status ``unknown``).
+MISS_FEASIBLE, MISS_INFEASIBLE = 1e-8, 1e-7
 
 
 def discretize(A, B, T: float):
@@ -203,10 +212,16 @@ class LPResult:
     ----------
     status : str
         One of :data:`STATUSES`: ``optimal`` (a feasible profile was found),
-        ``infeasible`` (proved), ``time_limit`` (undecided: never read as
-        infeasible), ``error`` or ``unknown``.
+        ``infeasible`` (proved: the minimal final-state miss is above
+        :data:`MISS_INFEASIBLE`, or the other constraints alone are
+        infeasible), ``time_limit`` (undecided: never read as infeasible),
+        ``error`` or ``unknown`` (including a miss between the two thresholds).
     feasible : bool or None
         ``True``/``False`` when decided, ``None`` when not.
+    miss : float or None
+        Minimal final-state miss: ``max_i |x_i(N+1) - x_f,i| / S_i`` with
+        ``S_i`` the range of state ``i`` (dimensionless); 0 when feasible.
+        ``None`` when the LP was not solved to optimality.
     u : ndarray or None
         Input samples (N m), length ``N``, when feasible.
     x : ndarray or None
@@ -226,6 +241,7 @@ class LPResult:
 
     status: str
     feasible: bool | None
+    miss: float | None
     u: np.ndarray | None
     x: np.ndarray | None
     N: int
@@ -241,6 +257,11 @@ class LPResult:
     def decided(self) -> bool:
         """True if the solver proved feasibility or infeasibility."""
         return self.feasible is not None
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample start times ``i T`` (s), ``i = 0..N-1``."""
+        return self.T * np.arange(self.N)
 
 
 def installed_lp_solvers() -> list[str]:
@@ -262,20 +283,24 @@ def _scales(model: DesignModel, N: int) -> np.ndarray:
 
 
 def _build_cvxpy(model: DesignModel, N: int, form: str, eps: float, eps_torque: float):
+    """The scaled LP: minimise the final-state miss ``m`` subject to (5) or (4), (7), (8).
+
+    Returns ``(problem, v, m)`` with ``u = Umax v``.
+    """
     import cvxpy as cp
     p = model.params
     Umax, fc = p.Umax, p.fc
     v = cp.Variable(N, name="u_over_Umax")                       # u = Umax v
+    m = cp.Variable(name="final_state_miss")
     cons = [v >= 0, v <= 1]                                      # eq. (8)
     S = _scales(model, N)
     c = model.i_vel
     if form == "lifted":
         L = lifted_lp(model, N, eps, eps_torque)
-        cons.append((L.G * Umax / S[:, None]) @ v == L.r / S)   # eq. (6), rows scaled
+        cons.append(cp.abs((L.G * Umax / S[:, None]) @ v - L.r / S) <= m)   # eq. (6), relaxed by m
         rs = np.full(N, S[c])
         rs[0] = Umax
         cons.append((L.V * Umax / rs[:, None]) @ v <= L.h / rs)  # eq. (7), rows scaled
-        X = None
     elif form == "sparse":
         import scipy.sparse as sp
         n = len(model.Bd)
@@ -291,15 +316,14 @@ def _build_cvxpy(model: DesignModel, N: int, form: str, eps: float, eps_torque: 
         Du = -sp.kron(I_N, sp.csr_matrix(bt.reshape(n, 1)))
         cons += [Dx @ X + Du @ v == -np.tile(ct, N),              # eq. (5), one sample at a time
                  X[:n] == model.x0 / S,                          # x(1)
-                 X[n * N:] == model.x_target / S,                # eq. (6)
+                 cp.abs(X[n * N:] - model.x_target / S) <= m,    # eq. (6), relaxed by m
                  v[0] >= (p.fs + eps_torque) / Umax]             # eq. (7), row 1
         if N > 1:
             idx = c + n * np.arange(1, N)
             cons.append(X[idx] >= eps / S[c])                    # eq. (7), rows 2..N
     else:
         raise ValueError(f"form must be 'sparse' or 'lifted', got {form!r}")
-    prob = cp.Problem(cp.Minimize(0), cons)                      # feasibility: the cost plays no role
-    return prob, v, X, S
+    return cp.Problem(cp.Minimize(m), cons), v, m
 
 
 _CVX_TO_OURS = {"optimal": "optimal", "optimal_inaccurate": "optimal", "infeasible": "infeasible",
@@ -307,12 +331,41 @@ _CVX_TO_OURS = {"optimal": "optimal", "optimal_inaccurate": "optimal", "infeasib
                 "unbounded": "error", "infeasible_or_unbounded": "infeasible"}
 
 
+_HIGHS_BANNER_DONE = False
+
+
+def _silence_highs_banner() -> None:
+    """Create one ``highspy.Highs`` with file descriptor 1 sent to /dev/null.
+
+    HiGHS prints its copyright banner from C on the first ``Highs()`` of a
+    process, whatever ``output_flag`` says; this keeps it out of the
+    command-line tables. Later instances print nothing.
+    """
+    global _HIGHS_BANNER_DONE
+    if _HIGHS_BANNER_DONE:
+        return
+    _HIGHS_BANNER_DONE = True
+    import os
+    import sys
+    import highspy
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _attempt(prob, name: str, time_limit: float):
     import cvxpy as cp
     if name.startswith("HIGHS"):
-        opts = dict(time_limit=float(time_limit))
+        _silence_highs_banner()
+        opts = dict(time_limit=float(time_limit), highs_options={"output_flag": False})
         if name == "HIGHS-ipm":
-            opts["highs_options"] = {"solver": "ipm", "run_crossover": "off"}
+            opts["highs_options"].update(solver="ipm", run_crossover="off")
         solver = cp.HIGHS
     elif name == "CLARABEL":
         opts = dict(time_limit=float(time_limit))
@@ -335,7 +388,7 @@ def _attempt(prob, name: str, time_limit: float):
         if "USER_LIMIT" in msg or "time limit" in msg.lower():
             st = "time_limit"
         elif "status=UNKNOWN" in msg or "unknown" in msg.lower():
-            st = "unknown"       # e.g. HiGHS dual simplex stalling at the boundary
+            st = "unknown"       # e.g. HiGHS interior point without crossover, imprecise at the boundary
         else:
             st = "error"
     dt = time.perf_counter() - t0
@@ -348,7 +401,11 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
                   form: str = "sparse", solvers=DEFAULT_SOLVERS,
                   time_limit: float = 20.0, eps_velocity: float | None = None,
                   eps_torque: float = 0.0, model: DesignModel | None = None) -> LPResult:
-    """Solve the feasibility LP (5)-(8) (robust: with (16)) for ``N`` samples of ``T`` s.
+    """Decide the feasibility LP (5)-(8) (robust: with (16)) for ``N`` samples of ``T`` s.
+
+    The final-state equality (6) is relaxed by a miss ``m`` that is
+    minimised (see the module docstring): the LP is feasible if ``m* <=``
+    :data:`MISS_FEASIBLE`, infeasible if ``m* >`` :data:`MISS_INFEASIBLE`.
 
     Parameters
     ----------
@@ -362,10 +419,10 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
         Sparse: states as variables, dynamics (5) as equalities. Lifted: the
         paper's block form (4)-(7).
     solvers : sequence of str
-        Tried in order until one decides (``optimal`` or ``infeasible``):
-        ``"HIGHS-ipm"`` (interior point, no crossover), ``"HIGHS"`` (dual
-        simplex: vertex solutions, which chatter between 0 and Umax in the
-        stuck region), ``"CLARABEL"``, ``"SCS"``. Default :data:`DEFAULT_SOLVERS`.
+        Tried in order until one decides: ``"HIGHS-ipm"`` (interior point, no
+        crossover), ``"HIGHS"`` (dual simplex: vertex solutions, which
+        chatter between 0 and Umax in the stuck region), ``"CLARABEL"``,
+        ``"SCS"``. Default :data:`DEFAULT_SOLVERS`.
     time_limit : float
         Time limit (s) of every solver call, ``> 0``.
     eps_velocity : float, optional
@@ -384,11 +441,18 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     model = design_model(params, T, design) if model is None else model
     eps = params.eps_velocity if eps_velocity is None else check_positive(eps_velocity, "eps_velocity", True)
     t0 = time.perf_counter()
-    prob, v, X, S = _build_cvxpy(model, N, form, eps, eps_torque)
+    prob, v, m = _build_cvxpy(model, N, form, eps, eps_torque)
     attempts = []
-    status, name = "unknown", solvers[0]
+    status, name, miss = "unknown", solvers[0], None
     for name in solvers:
         status, dt = _attempt(prob, name, time_limit)
+        miss = None
+        if status == "optimal":
+            miss = max(0.0, float(m.value))
+            if miss > MISS_INFEASIBLE:
+                status = "infeasible"
+            elif miss > MISS_FEASIBLE:
+                status = "unknown"       # too close to call: try the next solver
         attempts.append((name, status, dt))
         if status in ("optimal", "infeasible"):
             break
@@ -398,14 +462,14 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     if feasible:
         u = np.clip(np.asarray(v.value, dtype=float) * params.Umax, 0.0, params.Umax)
         x = predict_states(model.Ad, model.Bd, u, params.fc, model.x0)
-    return LPResult(status=status, feasible=feasible, u=u, x=x, N=N, T=model.T, form=form,
+    return LPResult(status=status, feasible=feasible, miss=miss, u=u, x=x, N=N, T=model.T, form=form,
                     solver=name, solve_time=solve_time, wall_time=time.perf_counter() - t0,
                     attempts=attempts, model=model)
 
 
 @dataclass
 class MinTimeResult:
-    """Minimum-time profile found by bisection on ``N``.
+    """Minimum-time profile found by a search on ``N``.
 
     Attributes
     ----------
@@ -424,14 +488,17 @@ class MinTimeResult:
     x : ndarray
         Slip+ model states at the samples, shape ``(n, N + 1)``.
     n_solves : int
-        Number of LP solves (each may have several solver attempts).
+        Number of LP solves (each may have several solver attempts),
+        including those of a coarse pre-search.
     solve_time : float
         Total solver time (s).
     wall_time : float
-        Total wall time of the bisection (s).
+        Total wall time of the search (s).
     lower_bound : float
         Rigid-body minimum time (s), a proved lower bound.
-    history : list of (N, status, solver, seconds)
+    history : list of (N, status, solver, seconds, miss, step)
+        One entry per LP at this ``T``; ``step`` is how ``N`` was chosen
+        (``"start"``, ``"secant"``, ``"bisect"``, ``"grow"``, ``"check"``).
     undecided : list of int
         ``N`` whose LP timed out or failed: treated as not feasible, so
         ``t_min`` is then only an upper bound on the true boundary.
@@ -467,17 +534,31 @@ class MinTimeResult:
         return s
 
 
+def _secant_root(points: dict) -> float | None:
+    """Zero of the line through the two largest infeasible ``N`` with a miss (``None`` if not falling)."""
+    pts = sorted((n, mv) for n, mv in points.items() if mv is not None and mv > 0)
+    if len(pts) < 2:
+        return None
+    (a, ma), (b, mb) = pts[-2], pts[-1]
+    if ma <= mb:
+        return None
+    return b + mb * (b - a) / (ma - mb)
+
+
 def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T: float | None = None,
-             form: str = "sparse", N_hi: int | None = None, N_max: int | None = None,
+             form: str = "sparse", N_max: int | None = None,
              time_limit: float = 20.0, solvers=DEFAULT_SOLVERS,
              progress: bool | Callable[[str], None] = False, eps_velocity: float | None = None,
-             x_f: float | None = None, N_lo: int | None = None,
-             coarse_T: float | None = None) -> MinTimeResult:
-    """Minimum-time profile: bisection on ``N`` at fixed ``T`` (Sec. II-A).
+             x_f: float | None = None, coarse_T: float | None = None) -> MinTimeResult:
+    """Minimum-time profile: the feasibility boundary on ``N`` at fixed ``T`` (Sec. II-A).
 
-    The lower end starts at the rigid-body bound (:func:`workbook.friction.rigid_body_min_time`,
-    proved infeasible below), the upper end grows geometrically until an LP is
-    feasible, then bisection finds ``N`` with ``N`` feasible and ``N - 1`` not.
+    The paper bisects on ``N``. Here the minimal final-state miss ``m*(N)``
+    of every LP (:func:`solve_profile`) also says how far the boundary is:
+    the next ``N`` is where the line through the last two infeasible points
+    reaches ``m = 0`` (secant step), safeguarded by bisection whenever a
+    step does not halve the bracket. The result is the same as bisection's
+    (``N`` feasible, ``N - 1`` proved infeasible or below the rigid-body
+    bound); it takes fewer LPs (5 instead of 8 at ``T = 1 ms``).
 
     Parameters
     ----------
@@ -487,24 +568,23 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     T : float, optional
         Sampling time (s), default ``params.T``.
     form : {"sparse", "lifted"}
-    N_hi : int, optional
-        First upper guess; default 1.15 x the rigid-body bound.
     N_max : int, optional
         Give up above this ``N`` (ValueError: target not reachable); default
         20 x the rigid-body bound.
     time_limit : float
         Per-solve time limit (s).
+    solvers : sequence of str
+        See :func:`solve_profile`.
     progress : bool or callable
         Print (or pass to the callable) one line per LP solve.
+    eps_velocity : float, optional
+        Numerical zero of eq. (7) (rad/s).
     x_f : float, optional
         Target position (rad), default ``params.x_f``.
-    N_lo : int, optional
-        A guess of an infeasible ``N`` (it is solved; if feasible it becomes
-        the upper end). Default: the rigid-body bound, not solved.
     coarse_T : float, optional
-        Run the bisection at this coarser sampling time first and bracket
-        the fine boundary around it (both ends are solved, so the result
-        is still proved to one sample); fewer fine LPs.
+        Search at this coarser sampling time first, and start the fine
+        search at its boundary (with the miss slope it measured): usually
+        two fine LPs. The fine result is still proved to one sample.
 
     Raises
     ------
@@ -518,49 +598,70 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     rb = rigid_body_min_time(params.J1 + params.J2, params.Umax, params.fc, xf)
     say = (print if progress is True else progress) if progress else None
     lo = max(1, int(math.floor(rb.t_min / T)))                 # infeasible: below the rigid-body bound
-    hi = max(lo + 1, int(math.ceil(1.15 * rb.t_min / T))) if N_hi is None else check_int(N_hi, "N_hi", 2)
-    N_max = max(hi, int(math.ceil(20 * rb.t_min / T))) if N_max is None else check_int(N_max, "N_max", 2)
+    N_max = max(lo + 2, int(math.ceil(20 * rb.t_min / T))) if N_max is None else check_int(N_max, "N_max", 2)
     t0 = time.perf_counter()
-    history, undecided, cache = [], [], {}
+    history, undecided, cache, misses = [], [], {}, {}
 
-    def solve(N):
+    def solve(N, step):
         r = solve_profile(params, N, T, design, form, solvers, time_limit, eps_velocity, model=model)
         cache[N] = r
-        history.append((N, r.status, r.solver, r.solve_time))
+        misses[N] = r.miss if r.feasible is False else None
+        history.append((N, r.status, r.solver, r.solve_time, r.miss, step))
         if not r.decided:
             undecided.append(N)
         if say:
-            say(f"  N = {N:6d} (t_f = {N * T:.4f} s): {r.status:10s} [{r.solver}, {r.solve_time:.2f} s]")
+            ms = "-" if r.miss is None else f"{r.miss:.1e}"
+            say(f"  N = {N:6d} (t_f = {N * T:.4f} s): {r.status:10s} miss {ms:>8s} "
+                f"[{step}, {r.solver}, {r.solve_time:.2f} s]")
         return bool(r.feasible)
 
-    coarse = None
+    coarse, slope, start = None, None, []
     if coarse_T is not None and check_positive(coarse_T, "coarse_T") > T:
         coarse = min_time(params, design, coarse_T, form, time_limit=time_limit, solvers=solvers,
                           progress=progress, eps_velocity=eps_velocity, x_f=x_f)
-        ratio = int(math.ceil(coarse_T / T))
-        N_hi = int(math.ceil(coarse.t_min / T))
-        N_lo = max(lo + 1, N_hi - 2 * ratio)
-        hi = N_hi
-    if N_lo is not None:
-        N_lo = check_int(N_lo, "N_lo", 1)
-        if N_lo > lo:
-            if solve(N_lo):
-                hi, N_lo = N_lo, None
-            else:
-                lo = N_lo
-                hi = max(hi, lo + 1)
-    while (hi not in cache or not cache[hi].feasible) and not solve(hi):   # a feasible upper end
-        lo = hi
-        if hi >= N_max:
-            raise ValueError(f"target x_f = {xf} rad not reachable within N_max = {N_max} samples "
-                             f"of T = {T} s (t_f = {N_max * T:.3g} s); LP status {cache[hi].status}")
-        hi = min(N_max, int(math.ceil(hi * 1.3)))
-    while hi - lo > 1:                                         # bisection
-        mid = (lo + hi) // 2
-        if solve(mid):
-            hi = mid
+        cm = {h[0]: h[4] for h in coarse.history if h[1] == "infeasible"}
+        t_est = coarse.t_min
+        root = _secant_root(cm)
+        if root is not None:
+            t_est = min(root * coarse_T, coarse.t_min)
+            pts = sorted(n for n, mv in cm.items() if mv)[-2:]
+            slope = (cm[pts[0]] - cm[pts[1]]) / ((pts[1] - pts[0]) * coarse_T)   # miss per second
+        start = [max(lo + 1, int(math.floor(t_est / T)))]
+    else:
+        start = [max(lo + 1, int(math.ceil(1.02 * rb.t_min / T))),
+                 max(lo + 2, int(math.ceil(1.06 * rb.t_min / T)))]
+    hi, stalls = None, 0
+    while hi is None or hi - lo > 1:
+        if start:
+            N, step = start.pop(0), "start"
+            if hi is not None and N >= hi:
+                continue
         else:
-            lo = mid
+            root = _secant_root(misses)
+            if root is None and slope is not None and misses.get(lo):
+                root = lo + misses[lo] / (slope * T)              # coarse slope, one fine point
+            c = None if root is None else int(math.ceil(root - 1e-9))
+            if hi is None:
+                N, step = (max(lo + 1, c), "secant") if c is not None else (int(math.ceil(lo * 1.3)), "grow")
+                if N > N_max:
+                    N, step = N_max, "grow"
+            elif c is None or c > hi or stalls >= 2:               # no model, overshoot or creeping
+                N, step = (lo + hi) // 2, "bisect"
+            else:
+                N = min(hi - 1, max(lo + 1, c))
+                step = "check" if N == hi - 1 else "secant"
+        width = None if hi is None else hi - lo
+        if solve(N, step):
+            hi = N if hi is None else min(hi, N)
+        elif hi is None or N < hi:
+            lo = max(lo, N)
+            if hi is None and N >= N_max:
+                raise ValueError(f"target x_f = {xf} rad not reachable within N_max = {N_max} samples "
+                                 f"of T = {T} s (t_f = {N_max * T:.3g} s); LP status {cache[N].status}")
+        if step in ("secant", "check") and width is not None:
+            stalls = stalls + 1 if 2 * (hi - lo) > width else 0
+        elif step == "bisect":
+            stalls = 0
     best = cache[hi]
     extra = coarse.n_solves if coarse is not None else 0
     return MinTimeResult(t_min=hi * T, N=hi, T=T, design=design, u=best.u, t=T * np.arange(hi), x=best.x,

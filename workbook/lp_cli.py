@@ -47,7 +47,10 @@ def _cmd_lp(args) -> int:
     if not out.parent.exists():
         raise ValueError(f"--out: folder {str(out.parent)!r} does not exist")
     solvers = FAST_SOLVERS if args.fast else DEFAULT_SOLVERS
+    if args.coarse_T is not None and args.coarse_T <= T:
+        raise ValueError(f"--coarse-T must be larger than --T = {T:g} s, got {args.coarse_T:g}")
     res = min_time(params, design=args.design, T=T, time_limit=args.time_limit, solvers=solvers,
+                   coarse_T=args.coarse_T,
                    progress=(lambda s: print(s, file=sys.stderr)) if args.verbose else False)
     u, Th = res.u, T
     if args.decimate > 1:
@@ -72,6 +75,9 @@ def add_parser(sub) -> None:
     p.add_argument("--T", type=_positive_float, default=None, help="LP sampling time in s (default from params)")
     p.add_argument("--decimate", type=_positive_int, default=1,
                    help="export every M-th sample, each held M*T (5 for the paper's 5 ms loop)")
+    p.add_argument("--coarse-T", type=_positive_float, default=None,
+                   help="search at this coarser sampling time first (e.g. 0.001 for --T 0.0001): "
+                        "about two LPs at the fine T")
     p.add_argument("--time-limit", type=_positive_float, default=20.0, help="per-LP time limit in s")
     p.add_argument("--fast", action="store_true", help="Clarabel first (faster), HiGHS interior point as fallback")
     p.add_argument("--verbose", action="store_true", help="print every LP solve on stderr")
