@@ -122,3 +122,13 @@ def test_piecewise_damping_exact_across_breakpoints():
     # free motion through both breakpoints, no crossing
     v_end = 20.0 * math.exp(-10 * 0.01 - 30 * 0.01 - 20 * 0.01)
     assert res.final_state[1] == pytest.approx(v_end, rel=1e-12)
+
+
+def test_beta_for_cycle_ratio_inverts_cycle_ratio():
+    from workbook.impulse import beta_for_cycle_ratio, cycle_ratio
+    alpha = np.linspace(0.55, 0.95, 9)
+    for rho in (0.1, 0.5, 1.0):
+        b = beta_for_cycle_ratio(rho, alpha, 20.0)
+        assert np.allclose(cycle_ratio(alpha, b, 20.0), rho, rtol=1e-12)
+    with pytest.raises(ValueError, match="rho"):
+        beta_for_cycle_ratio(-0.1, 0.7, 20.0)

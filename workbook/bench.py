@@ -42,23 +42,30 @@ def _partI_rows(repeat: int):
 
 
 def _explorer_rows(repeat: int):
-    """Redraw time of the Part I explorer per slider change (simulate + draw + PNG)."""
+    """Redraw time of the Part I explorer per slider change (simulate + draw + PNG).
+
+    Each slider is moved back and forth; ``x`` and ``D`` change the axis
+    limits or the design region, so their panels are redrawn, the other
+    changes only blit the moving artists.
+    """
     from .explorers import PartIExplorer
     ex = PartIExplorer()
     rows = []
-    cases = [("alpha", (0.6, 0.9)), ("beta", (25.0, 20.0)), ("v_stop", (0.01, 0.05)),
-             ("x", (-0.5, -0.3)), ("D", ((15.0, 40.0), (20.0, 35.0)))]
-    for name, values in cases:
-        best = float("inf")
+    cases = [("alpha", (0.6, 0.9), "blit"), ("beta", (25.0, 20.0), "blit"),
+             ("v_stop", (0.01, 0.05), "blit"), ("x", (-0.5, -0.3), "position panels redrawn"),
+             ("D", ((15.0, 40.0), (20.0, 35.0)), "design region redrawn"),
+             ("beta", (70.0, 20.0), "design region rescaled")]
+    for name, values, note in cases:
+        worst = 0.0
         for _ in range(repeat):
-            for v in values:
-                best = min(best, ex.set(**{name: v}))
-        note = "redraws the design region" if name == "D" else "in-place artists, cached region"
-        rows.append((f"Explorer  Part I redraw, slider {name}", best, None if name == "D" else 0.100, note))
+            ex.set(**{name: values[-1]})
+            worst = max(worst, max(ex.set(**{name: v}) for v in values))
+        rows.append((f"Explorer  Part I redraw, slider {name} {values[0]}<->{values[-1]}", worst, 0.100,
+                     f"worst of {2 * repeat}; {note}"))
     ex.set(kind="sampled")
-    best = min(ex.set(alpha=a) for a in (0.6, 0.9) * repeat)
-    rows.append(("Explorer  Part I redraw, slider alpha (sampled 10 kHz)", best, 0.100,
-                 "simulation in the loop"))
+    worst = max(ex.set(alpha=a) for a in (0.6, 0.9) * repeat)
+    rows.append(("Explorer  Part I redraw, slider alpha (sampled 10 kHz)", worst, 0.100,
+                 f"worst of {2 * repeat}; simulation in the loop"))
     return rows
 
 

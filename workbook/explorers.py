@@ -7,11 +7,15 @@ the admissible alpha-beta region with the current design marked.
 
 Drawing. The figure is a plain Agg :class:`matplotlib.figure.Figure` (no
 pyplot, no interactive backend, no ``ipympl``) drawn once with the plotting
-helpers of :mod:`workbook.figures.partI`; a slider change re-simulates, moves
-the existing artists (``set_data``) and re-renders the figure into the PNG of
-an ``ipywidgets.Image``. The design-region panel is redrawn only when the
-damping range changes. ``last_redraw_s`` holds the time of the last update;
-``python -m workbook bench`` reports it.
+helpers of :mod:`workbook.figures.partI`. Everything that a slider moves
+(trajectories, impulse markers, dead band, design marker) is an *animated*
+artist: a slider change re-simulates, moves those artists (``set_data``),
+pastes the cached background (axes, ticks, labels, design region) and draws
+only them, then encodes the PNG of an ``ipywidgets.Image`` (blitting). The
+background is redrawn only when the axis limits must change (they snap to
+round values and stay while the data fit and fill a third of them) or the
+damping range changes (the design region). ``last_redraw_s`` holds the time
+of the last update; ``python -m workbook bench`` reports it.
 
 The explorers compute nothing themselves beyond what they plot: simulations
 are :func:`workbook.impulse.simulate_ideal` (exact) or
@@ -28,6 +32,7 @@ import numpy as np
 from ._checks import check_finite_array, check_positive, check_range
 from .examples import numerical_example
 from .figures import COLORS, STYLE
+from .figures.partI import dense_trajectory
 from .impulse import HybridResult, ImpulseLaw, SampledImpulseController, beta_interval, simulate_ideal
 from .plants import DampedMass, PiecewiseConstantDamping
 from .simulate import simulate_sampled
@@ -106,18 +111,27 @@ def partI_simulate(alpha: float, beta: float, D_min: float, D_max: float, x0, v_
     return simulate_sampled(plant, SampledImpulseController(law, dt), x0, t_final, dt)
 
 
-def _dense(result, n: int = 1500):
-    """(t, x, v) with both sides of every impulse jump (for drawing)."""
-    if isinstance(result, HybridResult):
-        t = np.union1d(np.linspace(0.0, result.t_final, n), result.seg_t)
-        xv = result.evaluate(t)
-        if result.impulses:
-            pre = np.array([[p.t, p.x, p.v_before] for p in result.impulses]).T
-            order = np.argsort(np.concatenate([t, pre[0]]), kind="stable")
-            t = np.concatenate([t, pre[0]])[order]
-            xv = np.concatenate([xv, pre[1:]], axis=1)[:, order]
-        return t, xv
-    return result.t, result.x
+def _nice_step(x: float) -> float:
+    """Smallest of 1, 2, 2.5, 5 x 10^k that is >= x (x > 0)."""
+    k = 10.0 ** math.floor(math.log10(x))
+    return next(m * k for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * k >= x * (1 - 1e-12))
+
+
+def _sticky_limits(values, current=None, ticks: int = 6):
+    """Axis limits on round values around ``values``; ``current`` kept while it still fits.
+
+    ``current`` stays if it contains every value and the values span at least
+    a third of it, so small slider moves do not redraw the axes.
+    """
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    lo, hi = (float(v.min()), float(v.max())) if v.size else (-1.0, 1.0)
+    span = hi - lo if hi > lo else max(abs(hi), 1e-3)
+    if current is not None and current[0] <= lo and hi <= current[1] and current[1] - current[0] <= 3 * span:
+        return current
+    lo, hi = lo - 0.05 * span, hi + 0.05 * span
+    step = _nice_step((hi - lo) / ticks)
+    return (math.floor(lo / step) * step, math.ceil(hi / step) * step)
 
 
 def _events(result):
@@ -212,7 +226,7 @@ class PartIExplorer:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        from .figures.partI import plot_design_region, plot_phase, plot_time_response
+        from .figures.partI import plot_phase, plot_time_response
         p = self.params
         with matplotlib.rc_context(STYLE):
             fig = Figure(figsize=(10.0, 6.2), dpi=82, layout="constrained")
@@ -227,6 +241,8 @@ class PartIExplorer:
             plot_phase(r, ax=ax_ph, mark_impulses=False)
             plot_time_response(r, axes=(ax_x, ax_v))
             ax_x.set_xlabel("time t (s)")
+            ax_x.set_xlim(0, r.t_final)
+            ax_v.set_xlim(0, r.t_final)
             self._lines = {"phase": ax_ph.lines[0], "x": ax_x.lines[0], "v": ax_v.lines[0]}
             for ctrl, (m, c) in {"i": ("v", COLORS["impulse_i"]), "ii": ("^", COLORS["impulse_ii"])}.items():
                 self._lines["ph_" + ctrl], = ax_ph.plot([], [], m, color=c, ms=5, ls="none",
@@ -236,52 +252,97 @@ class PartIExplorer:
             ax_ph.legend(loc="upper right", fontsize=7)
             self._band = ax_x.axhspan(-p["x_deadband"], p["x_deadband"], color=COLORS["region"],
                                       alpha=0.5, lw=0)
+        self._dynamic = [(ax_ph, self._lines[k]) for k in ("phase", "ph_i", "ph_ii", "start")] + \
+                        [(ax_x, self._band), (ax_x, self._lines["x"])] + \
+                        [(ax_v, self._lines[k]) for k in ("v", "t_i", "t_ii")]
+        for _, artist in self._dynamic:
+            artist.set_animated(True)
         self.figure, self._axes = fig, dict(phase=ax_ph, region=ax_reg, x=ax_x, v=ax_v)
-        self._region_key = None
-        self._draw_region()
+        self._region_key, self._limits, self._bg, self._cells = None, None, None, {}
 
-    def _draw_region(self):
-        """Redraw the design-region panel if the damping range changed; cache its pixels.
-
-        The panel (contours, labels: the slowest part of the figure) is
-        rendered once per damping range and pasted back as pixels on every
-        other update; only the design marker is drawn on top.
-        """
+    def _update_region(self) -> bool:
+        """Redraw the design-region panel if the damping range (or beta's scale) changed."""
         from .figures.partI import plot_design_region
         p = self.params
         ax = self._axes["region"]
         top = max(3 * p["D_max"], 1.1 * p["beta"])
         key = (p["D_min"], p["D_max"])
         if key == self._region_key and top <= ax.get_ylim()[1]:
-            return
-        ax.set_visible(True)
+            return False
         ax.cla()
         plot_design_region(p["D_min"], p["D_max"], ax=ax, n=80)
         ax.set_ylim(0, max(top, ax.get_ylim()[1]))
         self._lines["design"], = ax.plot([], [], "o", ms=8, mec="k", zorder=5, animated=True)
-        self.figure.canvas.draw()
-        if self.figure.get_layout_engine() is not None:
-            self.figure.set_layout_engine("none")  # freeze the layout: no re-layout per update
-            self.figure.canvas.draw()
-        # the panel with its tick labels, title and legend, clipped to its grid cell
+        self._region_key = key
+        return True
+
+    def _update_limits(self, x, v) -> set:
+        """Snap the position and velocity ranges to round values; the names of the axes changed."""
+        new = (_sticky_limits(x, None if self._limits is None else self._limits[0]),
+               _sticky_limits(v, None if self._limits is None else self._limits[1]))
+        old = self._limits or (None, None)
+        ax = self._axes
+        changed = set()
+        if new[0] != old[0]:
+            ax["phase"].set_xlim(*new[0])
+            ax["x"].set_ylim(*new[0])
+            changed |= {"phase", "x"}
+        if new[1] != old[1]:
+            ax["phase"].set_ylim(*new[1])
+            ax["v"].set_ylim(*new[1])
+            changed |= {"phase", "v"}
+        self._limits = new
+        return changed
+
+    def _panel_cells(self) -> dict:
+        """Split the figure into one cell per panel, halfway between their tight boxes.
+
+        A panel is redrawn inside its cell only, so its tick labels may grow
+        (new limits) without leaving stale pixels behind.
+        """
         from matplotlib.transforms import Bbox
         r = self.figure.canvas.get_renderer()
-        tb = ax.get_tightbbox(r)
-        left = self._axes["phase"].get_tightbbox(r).x1 + 1
-        below = max(self._axes["x"].get_tightbbox(r).y1, self._axes["v"].get_tightbbox(r).y1) + 1
+        tb = {k: a.get_tightbbox(r) for k, a in self._axes.items()}
         W, H = self.figure.bbox.width, self.figure.bbox.height
-        box = Bbox([[max(tb.x0, left), max(tb.y0, below)], [min(tb.x1, W), min(tb.y1, H)]])
-        self._region_bg = self.figure.canvas.copy_from_bbox(box)
-        ax.set_visible(False)
-        self._region_key = key
+        mid_top = (tb["phase"].x1 + tb["region"].x0) / 2
+        mid_bottom = (tb["x"].x1 + tb["v"].x0) / 2
+        mid_y = (min(tb["phase"].y0, tb["region"].y0) + max(tb["x"].y1, tb["v"].y1)) / 2
+        return {"phase": Bbox([[0, mid_y], [mid_top, H]]), "region": Bbox([[mid_top, mid_y], [W, H]]),
+                "x": Bbox([[0, 0], [mid_bottom, mid_y]]), "v": Bbox([[mid_bottom, 0], [W, mid_y]])}
+
+    def _draw_background(self, names=()):
+        """Draw the static parts and cache their pixels.
+
+        The first call draws the whole figure and freezes its layout; later
+        calls redraw only the panels in ``names`` (their grid cells are
+        cleared and the axes drawn again), the rest comes from the cache.
+        """
+        from matplotlib.patches import Rectangle
+        canvas = self.figure.canvas
+        if self._bg is None:
+            canvas.draw()
+            self.figure.set_layout_engine("none")  # freeze the layout: no re-layout per update
+            canvas.draw()
+            self._cells = self._panel_cells()
+        else:
+            r = canvas.get_renderer()
+            canvas.restore_region(self._bg)
+            for k in names:
+                box = self._cells[k]
+                blank = Rectangle((box.x0, box.y0), box.width, box.height, transform=None,
+                                  facecolor=self.figure.get_facecolor(), edgecolor="none")
+                blank.set_figure(self.figure)
+                blank.draw(r)
+                self._axes[k].draw(r)
+        self._bg = canvas.copy_from_bbox(self.figure.bbox)
 
     def _render(self) -> bytes:
-        """Draw the figure (region panel from its cached pixels) and encode it as PNG."""
+        """Paste the background, draw the animated artists, encode as PNG."""
         from PIL import Image
         canvas = self.figure.canvas
-        canvas.draw()
-        canvas.restore_region(self._region_bg)
-        self._axes["region"].draw_artist(self._lines["design"])
+        canvas.restore_region(self._bg)
+        for ax, artist in self._dynamic + [(self._axes["region"], self._lines["design"])]:
+            ax.draw_artist(artist)
         buf = io.BytesIO()
         Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buf, format="png", compress_level=1)
         return buf.getvalue()
@@ -317,7 +378,7 @@ class PartIExplorer:
         r = partI_simulate(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),
                            p["v_stop"], p["x_deadband"], p["kind"])
         self.result = r
-        t, xv = _dense(r)
+        t, xv = dense_trajectory(r, n=1500)
         L = self._lines
         L["phase"].set_data(xv[0], xv[1])
         L["x"].set_data(t, xv[0])
@@ -331,10 +392,12 @@ class PartIExplorer:
             L["t_" + ctrl].set_data(a[0], a[2])
         self._band.set_y(-p["x_deadband"])  # axhspan is a Rectangle (matplotlib >= 3.9)
         self._band.set_height(2 * p["x_deadband"])
-        for k in ("phase", "x", "v"):
-            ax[k].relim()
-            ax[k].autoscale_view()
-        self._draw_region()
+        stale = self._update_limits(np.r_[xv[0], p["x"], -p["x_deadband"], p["x_deadband"]],
+                                    np.r_[xv[1], p["v"]])
+        if self._update_region():
+            stale.add("region")
+        if stale or self._bg is None:
+            self._draw_background(stale)
         lo, hi = beta_interval(p["alpha"], p["D_min"], p["D_max"])
         inside = lo < p["beta"] < hi
         L["design"].set_data([p["alpha"]], [p["beta"]])

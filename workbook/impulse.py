@@ -35,7 +35,7 @@ from .plants import DampedMass
 __all__ = [
     "ImpulseLaw", "Impulse", "HybridResult",
     "velocity_ratio", "jump_control_i", "reach_ratio", "beta_min", "cycle_ratio",
-    "beta_interval", "cycle_map_with_threshold",
+    "beta_for_cycle_ratio", "beta_interval", "cycle_map_with_threshold",
     "simulate_ideal", "SampledImpulseController",
 ]
 
@@ -93,6 +93,22 @@ def cycle_ratio(alpha, beta, D):
         raise ValueError("D must be > 0")
     r = (2 * a - 1) * (2 * b / d - 1)
     return float(r) if r.ndim == 0 else r
+
+
+def beta_for_cycle_ratio(rho, alpha, D):
+    """The ``beta`` (1/s) at which the cycle ratio equals ``rho`` (inverse of :func:`cycle_ratio`).
+
+    ``beta = D/2 (rho / (2 alpha - 1) + 1)``; ``rho >= 0``, arrays broadcast.
+    """
+    r, a, d = (np.asarray(v, dtype=float) for v in (rho, alpha, D))
+    if np.any(~(r >= 0)):
+        raise ValueError("rho must be >= 0")
+    if np.any(~(a > 0.5) | ~(a < 1.0)):
+        raise ValueError("alpha must lie in (0.5, 1.0) (eq. (6))")
+    if np.any(~(d > 0)):
+        raise ValueError("D must be > 0")
+    b = d / 2 * (r / (2 * a - 1) + 1)
+    return float(b) if b.ndim == 0 else b
 
 
 def beta_interval(alpha: float, D_min: float, D_max: float) -> tuple[float, float]:

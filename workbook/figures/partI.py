@@ -11,7 +11,7 @@ import numpy as np
 
 from ..examples import numerical_example
 from ..impulse import (HybridResult, ImpulseLaw, SampledImpulseController, beta_interval,
-                       cycle_ratio, simulate_ideal)
+                       beta_for_cycle_ratio, simulate_ideal)
 from ..plants import DampedMass
 from ..simulate import SampledResult, simulate_sampled
 from . import COLORS, new_figure, register
@@ -19,14 +19,19 @@ from . import COLORS, new_figure, register
 __all__ = [
     "plot_phase", "plot_time_response", "plot_impulses", "plot_free_motion",
     "plot_design_region", "plot_jump_map", "fig01", "fig02", "fig03", "fig04", "fig05",
-    "fig06", "design_region", "threshold_effect",
+    "fig06", "design_region", "threshold_effect", "dense_trajectory",
 ]
 
 _MARK = {"i": ("v", COLORS["impulse_i"], "control (i)"), "ii": ("^", COLORS["impulse_ii"], "control (ii)")}
 
 
-def _dense(result, n: int = 4000):
-    """Time grid and states of a result, with impulse jumps resolved."""
+def dense_trajectory(result, n: int = 4000):
+    """``(t, x)`` of a result on ``n`` points (plus segment ends), impulse jumps resolved.
+
+    For a :class:`~workbook.impulse.HybridResult` both sides of every jump are
+    included (pre-jump point, then post-jump); a
+    :class:`~workbook.simulate.SampledResult` is returned as simulated.
+    """
     if isinstance(result, HybridResult):
         t = np.union1d(np.linspace(0, result.t_final, n), result.seg_t)
         # evaluate gives post-jump values at segment starts; insert pre-jump points
@@ -55,7 +60,7 @@ def plot_phase(result, ax=None, label=None, color=None, mark_impulses=True, **kw
         Mark the states where impulses act.
     """
     fig, ax = new_figure(ax=ax)
-    t, x = _dense(result)
+    t, x = dense_trajectory(result)
     ax.plot(x[0], x[1], color=color or COLORS["main"], label=label, **kw)
     if mark_impulses:
         for ctrl, (m, c, lab) in _MARK.items():
@@ -77,7 +82,7 @@ def plot_time_response(result, axes=None, label=None, color=None, **kw):
     if axes is None:
         fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 4.8))
     fig = axes[0].figure
-    t, x = _dense(result)
+    t, x = dense_trajectory(result)
     axes[0].plot(t, x[0], color=color or COLORS["main"], label=label, **kw)
     axes[1].plot(t, x[1], color=color or COLORS["main"], label=label, **kw)
     axes[0].set_ylabel("position x (m)")
@@ -133,7 +138,8 @@ def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int 
 
     Shaded: ``D_max/2 < beta < D_min alpha/(2 alpha - 1)`` (kick reaches 0 and
     every cycle contracts, see :func:`workbook.impulse.beta_interval`).
-    Contours: worst-case cycle ratio ``max_D rho`` (attained at ``D_min``).
+    Grey lines: worst-case cycle ratio ``max_D rho`` (attained at ``D_min``)
+    at 0.1, 0.25, 0.5 and 0.75, in closed form (:func:`workbook.impulse.beta_for_cycle_ratio`).
 
     Parameters
     ----------
@@ -144,17 +150,20 @@ def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int 
     alpha = np.linspace(0.501, 0.999, n)
     lo, hi = np.array([beta_interval(a, D_min, D_max) for a in alpha]).T
     top = max(3 * D_max, float(np.max(np.minimum(hi, 3 * D_max))))
-    A, B = np.meshgrid(alpha, np.linspace(1e-3, top, n))
-    rho = cycle_ratio(A, B, D_min)  # worst case over [D_min, D_max] is at D_min
-    cs = ax.contour(A, B, np.where(B > D_max / 2, rho, np.nan), levels=[0.1, 0.25, 0.5, 0.75],
-                    colors=COLORS["muted"], linewidths=0.7)
-    ax.clabel(cs, fmt="ρ=%.2f", fontsize=7)
+    for level in (0.1, 0.25, 0.5, 0.75):      # iso-lines of the worst-case cycle ratio (at D_min)
+        b_iso = beta_for_cycle_ratio(level, alpha, D_min)
+        keep = (b_iso <= top) & (b_iso > D_max / 2)
+        if keep.any():
+            ax.plot(alpha[keep], b_iso[keep], color=COLORS["muted"], lw=0.7)
+            mid = np.flatnonzero(keep)[keep.sum() // 2]
+            ax.text(alpha[mid], b_iso[mid], f"ρ={level:g}", fontsize=7, color=COLORS["muted"],
+                    va="bottom", ha="left", clip_on=True)
     ax.fill_between(alpha, lo, np.minimum(hi, top), where=hi > lo, color=COLORS["region"],
                     alpha=0.6, label="admissible: reaches 0 and contracts")
     ax.plot(alpha, np.full_like(alpha, D_max / 2), color=COLORS["second"],
-            label=r"$\beta = \overline{D}/2$ (eq. (15))")
+            label="β = D_max/2 (eq. (15))")
     ax.plot(alpha, np.minimum(hi, top), color=COLORS["main"],
-            label=r"$\beta = \underline{D}\,\alpha/(2\alpha-1)$ ($\rho=1$ at $\underline{D}$)")
+            label="β = D_min α/(2α−1) (ρ = 1 at D_min)")
     for a, b, lab in (points or []):
         ax.plot(a, b, "k o", ms=5)
         ax.annotate(lab, (a, b), textcoords="offset points", xytext=(4, 4), fontsize=8)
@@ -321,7 +330,7 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215)):
     for a, c in zip(ex.alphas, (COLORS["main"], COLORS["second"])):
         res, ide = sampled[a], ideal[a]
         axes[1].plot(res.t, res.x[0], color=c, label=f"α = {a}: sampled, {res.n_impulses} impulses")
-        ti, xi = _dense(ide)
+        ti, xi = dense_trajectory(ide)
         axes[1].plot(ti, xi[0], "--", color=c, lw=1, label=f"α = {a}: ideal, {ide.n_impulses} impulses")
         axes[2].plot(res.t, res.x[1], color=c)
         axes[2].plot(ti, xi[1], "--", color=c, lw=1)
@@ -354,7 +363,7 @@ def threshold_effect(v_stops=(0.5, 0.1, 0.02, 0.005), alpha: float = 0.6, D: flo
     for i, vs in enumerate(v_stops):
         law = ImpulseLaw(alpha, 20.0, v_stop=vs, x_deadband=1e-4, v_deadband=1e-3)
         res = simulate_ideal(DampedMass(D), law, (-0.3, 20.0), 1.5)
-        t, x = _dense(res)
+        t, x = dense_trajectory(res)
         ax.plot(t, x[0], color=cmap(i / len(v_stops)),
                 label=f"v_stop = {vs:g} m/s: {res.n_impulses} impulses, {res.termination}")
     ax.set_xlabel("time t (s)")
