@@ -1,4 +1,4 @@
-"""Real-browser tests: JupyterLab + widgets of notebook 12, and an exported meshcat clip.
+"""Real-browser tests: JupyterLab + widgets of notebooks 12 and 13, and an exported meshcat clip.
 
 They need Debian's ``chromium`` and Playwright (PyPI). Without Chromium they
 are skipped with a hint, except on CI (``CI=true``), where that is a failure.
@@ -86,11 +86,16 @@ def lab(tmp_path_factory):
     """JupyterLab on 127.0.0.1, random free port, random token, in a scratch folder."""
     _need_browser()
     work = tmp_path_factory.mktemp("lab")
-    shutil.copy(ROOT / "notebooks" / "12_explorer_partI.ipynb", work)
+    for nb in ("12_explorer_partI.ipynb", "13_explorer_partII.ipynb"):
+        shutil.copy(ROOT / "notebooks" / nb, work)
     runtime = work / ".runtime"
     runtime.mkdir()
+    settings = work / ".settings" / "@jupyterlab" / "apputils-extension"
+    settings.mkdir(parents=True)   # no "get notified about Jupyter news?" toast over the screenshots
+    (settings / "notification.jupyterlab-settings").write_text('{"fetchNews": "false"}')
     port, token = _free_port(), secrets.token_hex(16)
     env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(runtime), WORKBOOK_ANIMATION_MODE="static",
+               JUPYTERLAB_SETTINGS_DIR=str(work / ".settings"),
                PYDEVD_DISABLE_FILE_VALIDATION="1")
     env.pop("MPLBACKEND", None)  # the kernel uses the inline backend
     log = open(work / "lab.log", "wb")
@@ -146,17 +151,46 @@ def _console_errors(page) -> list:
     return errors
 
 
+def _run_notebook(page, url, token, notebook):
+    """Open ``notebook`` in a fresh JupyterLab workspace of its own, wait for its kernel, run all cells.
+
+    (With the shared default workspace a second page would restore the first
+    notebook too, and "current widget" could be the wrong one.)
+    """
+    ws = Path(notebook).stem.replace("_", "-")
+    page.goto(f"{url}/lab/workspaces/{ws}/tree/{notebook}?reset&token={token}", timeout=60_000)
+    page.wait_for_function(f"() => window.jupyterapp && window.jupyterapp.shell.currentWidget"
+                           f" && window.jupyterapp.shell.currentWidget.title.label === '{notebook}'",
+                           timeout=90_000)
+    page.wait_for_function(
+        "() => { const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;"
+        " const k = w && w.sessionContext && w.sessionContext.session"
+        " && w.sessionContext.session.kernel; return k && k.status === 'idle'; }",
+        timeout=90_000)
+    page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+
+
+def _assert_widgets_fine(page):
+    text = page.inner_text("body")
+    assert "Error displaying widget" not in text
+    assert "model not found" not in text.lower()
+
+
+def _move_slider_and_wait(page, explorer, css, index, key, presses, before):
+    """Move the ``index``-th slider with the keyboard; wait until the image changes."""
+    handle = explorer.locator(".widget-slider .noUi-handle").nth(index)
+    handle.focus()
+    for _ in range(presses):
+        page.keyboard.press(key)
+    page.wait_for_function(f"(b) => {{ const i = document.querySelector('{css} img');"
+                           " return i && i.src !== b; }", arg=before, timeout=60_000)
+
+
 def test_explorer_widgets_render_and_react(lab, browser):
     url, token = lab
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     try:
-        page.goto(f"{url}/lab/tree/12_explorer_partI.ipynb?token={token}", timeout=60_000)
-        page.wait_for_function(
-            "() => { const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;"
-            " const k = w && w.sessionContext && w.sessionContext.session"
-            " && w.sessionContext.session.kernel; return k && k.status === 'idle'; }",
-            timeout=90_000)
-        page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+        _run_notebook(page, url, token, "12_explorer_partI.ipynb")
         explorer = page.locator(".workbook-explorer-partI")
         explorer.wait_for(state="visible", timeout=60_000)
         img = explorer.locator("img")
@@ -164,30 +198,53 @@ def test_explorer_widgets_render_and_react(lab, browser):
         page.wait_for_function(
             "() => document.querySelectorAll('.jp-OutputArea-output iframe[srcdoc]').length >= 2",
             timeout=60_000)
-        text = page.inner_text("body")
-        assert "Error displaying widget" not in text
-        assert "model not found" not in text.lower()
+        _assert_widgets_fine(page)
         assert explorer.locator(".widget-slider").count() >= 7
         before = img.get_attribute("src")
         assert before and before.startswith(("data:image/png", "blob:"))
         shots = _screenshot_dir()
         if shots:
             explorer.screenshot(path=str(shots / "explorer_partI.png"))
-        handle = explorer.locator(".widget-slider .noUi-handle").first
-        handle.focus()
-        for _ in range(5):  # alpha 0.90 -> 0.85
-            page.keyboard.press("ArrowLeft")
-        page.wait_for_function("(b) => { const i = document.querySelector('.workbook-explorer-partI img');"
-                               " return i && i.src !== b; }", arg=before, timeout=30_000)
-        assert "0.85" in explorer.locator(".widget-readout").first.inner_text()
+        _move_slider_and_wait(page, explorer, ".workbook-explorer-partI", 0, "ArrowLeft", 5, before)
+        assert "0.85" in explorer.locator(".widget-readout").first.inner_text()  # alpha 0.90 -> 0.85
     finally:
         page.close()
 
 
-def test_exported_clip_renders(tmp_path, browser):
+def test_partII_explorer_renders_and_reacts(lab, browser):
+    url, token = lab
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    try:
+        _run_notebook(page, url, token, "13_explorer_partII.ipynb")
+        explorer = page.locator(".workbook-explorer-partII")
+        explorer.wait_for(state="visible", timeout=90_000)
+        img = explorer.locator("img")
+        img.wait_for(state="visible", timeout=60_000)
+        page.wait_for_function(  # the 3-D clip of the last cell
+            "() => document.querySelectorAll('.jp-OutputArea-output iframe[srcdoc]').length >= 1",
+            timeout=90_000)
+        _assert_widgets_fine(page)
+        assert explorer.locator(".widget-slider").count() == 2          # stiffness, friction error
+        assert "t_min = " in explorer.inner_text()
+        before = img.get_attribute("src")
+        assert before and before.startswith(("data:image/png", "blob:"))
+        _move_slider_and_wait(page, explorer, ".workbook-explorer-partII", 0, "ArrowRight", 10, before)
+        assert "10" in explorer.locator(".widget-readout").first.inner_text()   # stiffness error +10 %
+        page.wait_for_function("() => document.querySelector('.workbook-explorer-partII')"
+                               ".innerText.includes('residual vibration')", timeout=30_000)
+        shots = _screenshot_dir()
+        if shots:
+            explorer.screenshot(path=str(shots / "explorer_partII.png"))
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("name, still", [("partI_rail_ideal", "scene_partI_rail.png"),
+                                         ("partII_disks", "scene_partII_disks.png")])
+def test_exported_clip_renders(tmp_path, browser, name, still):
     from PIL import Image
     from workbook.animate import export_clips
-    clip = export_clips(tmp_path, names=["partI_rail_ideal"], verbose=False)[0]
+    clip = export_clips(tmp_path, names=[name], verbose=False)[0]
     page = browser.new_page(viewport={"width": 1000, "height": 560})
     errors = _console_errors(page)
     try:
@@ -206,4 +263,4 @@ def test_exported_clip_renders(tmp_path, browser):
     assert dark > 200, "nothing drawn in the scene"
     shots = _screenshot_dir()
     if shots:
-        im.save(shots / "scene_partI_rail.png")
+        im.save(shots / still)

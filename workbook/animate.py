@@ -879,16 +879,10 @@ def partII_clip(T: float = 0.005, t_after: float = 0.5) -> Clip:
     return partII_scene(runs, labels, name="partII_disks")
 
 
-def _part_ii_available() -> bool:
-    import importlib.util
-    return all(importlib.util.find_spec(m) is not None for m in ("workbook.stickslip", "workbook.lp"))
-
-
 #: Default clips exported by ``python -m workbook animations``: name -> factory.
 CLIPS = {"partI_rail_ideal": lambda: partI_clip("ideal"),
-         "partI_rail_sampled": lambda: partI_clip("sampled")}
-if _part_ii_available():
-    CLIPS["partII_disks"] = partII_clip
+         "partI_rail_sampled": lambda: partI_clip("sampled"),
+         "partII_disks": partII_clip}
 
 
 def export_clips(out, names=None, verbose: bool = True) -> list[Path]:

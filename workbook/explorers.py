@@ -194,7 +194,7 @@ class PartIExplorer:
                                   continuous_update=False, layout=lay, style=st),
             "D": w.FloatRangeSlider(value=tuple(D_range), min=1.0, max=80.0, step=0.5,
                                     description="D range (1/s)", continuous_update=False,
-                                    layout=lay, style=st),
+                                    layout=lay, style=st, readout_format=".1f"),
             "x": w.FloatSlider(value=x0[0], min=-1.0, max=1.0, step=0.01, description="x(0) (m)",
                                continuous_update=False, layout=lay, style=st),
             "v": w.FloatSlider(value=x0[1], min=-30.0, max=30.0, step=0.5, description="ẋ(0) (m/s)",
@@ -396,7 +396,8 @@ class PartIExplorer:
                                     np.r_[xv[1], p["v"]])
         if self._update_region():
             stale.add("region")
-        if stale or self._bg is None:
+        first = self._bg is None
+        if stale or first:
             self._draw_background(stale)
         lo, hi = beta_interval(p["alpha"], p["D_min"], p["D_max"])
         inside = lo < p["beta"] < hi
@@ -415,7 +416,8 @@ class PartIExplorer:
             f"<b>termination:</b> {getattr(r, 'termination', '-')}; "
             f"<b>settling (1 % of |x(0)|):</b> {'not settled' if math.isnan(ts) else f'{ts:.3f} s'}; "
             f"<b>admissible β for this α:</b> {rng} 1/s, design is <b>{status}</b>; "
-            f"<span style='color:gray'>redraw {self.last_redraw_s * 1e3:.0f} ms</span>")
+            f"<span style='color:gray'>{'first draw' if first else 'redraw'} "
+            f"{self.last_redraw_s * 1e3:.0f} ms</span>")
         return self.last_redraw_s
 
     def _ipython_display_(self):
