@@ -240,7 +240,8 @@ def test_partII_explorer_renders_and_reacts(lab, browser):
 
 
 @pytest.mark.parametrize("name, still", [("partI_rail_ideal", "scene_partI_rail.png"),
-                                         ("partII_disks", "scene_partII_disks.png")])
+                                         ("partII_disks", "scene_partII_disks.png"),
+                                         ("linear_axis", "scene_linear_axis.png")])
 def test_exported_clip_renders(tmp_path, browser, name, still):
     from PIL import Image
     from workbook.animate import export_clips

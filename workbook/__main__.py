@@ -43,22 +43,10 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="print performance figures")
     b.add_argument("--quick", action="store_true", help="fewer repetitions")
     b.set_defaults(func=_cmd_bench)
-    # Part II adds "lp", issue 5 adds "animations" and "book": see _register_more below.
-    _register_more(sub)
+    from . import animate_cli, lp_cli
+    lp_cli.add_parser(sub)
+    animate_cli.add_parser(sub)
     return p
-
-
-def _register_more(sub) -> None:
-    """Sub-commands defined in other modules (each module adds its own parser)."""
-    import importlib
-    for name in ("workbook.lp_cli", "workbook.animate_cli"):
-        try:
-            mod = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name != name:
-                raise
-            continue
-        mod.add_parser(sub)
 
 
 def main(argv=None) -> int:

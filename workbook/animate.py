@@ -37,7 +37,9 @@ Scenes
 Scene functions take result objects of the simulators and return a
 :class:`Clip` (the recorded meshcat commands); they never simulate.
 :func:`partI_scene` animates :class:`workbook.impulse.HybridResult` or
-:class:`workbook.simulate.SampledResult` runs side by side;
+:class:`workbook.simulate.SampledResult` runs side by side,
+:func:`partII_scene` exact stick-slip simulations of the two-mass system,
+:func:`linear_axis_scene` runs of the virtual linear axis (backlash);
 :func:`partI_clip` and the other ``*_clip`` functions build the default
 clips of the notebooks (they run the documented simulations, then call the
 scene). :func:`export_clips` writes every clip as an ``.html`` file
@@ -68,7 +70,7 @@ from .figures import COLORS
 __all__ = [
     "ENV_VAR", "MODES", "display_mode", "MeshcatServer", "get_server", "shutdown_server",
     "server_processes", "Recorder", "Clip", "show", "partI_scene", "partI_clip",
-    "partII_scene", "partII_clip", "CLIPS", "export_clips",
+    "partII_scene", "partII_clip", "linear_axis_scene", "linear_axis_clip", "CLIPS", "export_clips",
 ]
 
 #: Environment variable that selects the display mode.
@@ -481,6 +483,12 @@ def _hex(color: str) -> int:
     return int(color.lstrip("#"), 16)
 
 
+#: Colours of the lanes of a scene, in order.
+_LANE_COLORS = (COLORS["main"], COLORS["second"], COLORS["third"], COLORS["muted"])
+#: Rotation by 90 deg about z: meshcat's cylinders (axis y) lie along x.
+_TURN_Y_TO_X = np.array([[0.0, -1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+
 def _translation(x=0.0, y=0.0, z=0.0) -> np.ndarray:
     m = np.eye(4)
     m[:3, 3] = (x, y, z)
@@ -605,12 +613,7 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     results = list(results) if isinstance(results, (list, tuple)) else [results]
     if not 1 <= len(results) <= 4:
         raise ValueError(f"results must hold 1 to 4 results, got {len(results)}")
-    labels = list(labels) if labels is not None else [f"run {i + 1}" for i in range(len(results))]
-    if len(labels) != len(results):
-        raise ValueError(f"labels must have one entry per result ({len(results)}), got {len(labels)}")
-    slowdown = check_positive(slowdown, "slowdown")
-    if isinstance(fps, bool) or not isinstance(fps, int) or not 5 <= fps <= 60:
-        raise ValueError(f"fps must be an integer in [5, 60], got {fps!r}")
+    labels, slowdown = _scene_args(len(results), labels, slowdown, fps)
     from .impulse import HybridResult
     from .simulate import SampledResult
     for r in results:
@@ -623,9 +626,8 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     t_end = check_positive(t_end, "t_end")
     if t_end > t_sim + 1e-12:
         raise ValueError(f"t_end must be <= the simulated time {t_sim} s, got {t_end}")
-    mc, rec, vis, anim, n_frames = _new_recording(t_end, slowdown, fps)
+    mc, rec, vis, anim, n_frames, t_frames = _new_recording(t_end, slowdown, fps)
     g = mc.geometry
-    t_frames = np.linspace(0.0, t_end, n_frames + 1)
 
     paths = [_partI_path(r, t_end) for r in results]
     x_max = max(float(np.max(np.abs(p[1][0]))) for p in paths) or 1.0
@@ -634,7 +636,6 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     sv = 2.0 / v_max       # scene units per m/s (phase plane height)
     z0 = 2.6               # height of the phase plane's v = 0 axis
     lane_gap = 2 * 3.5 + 2.5
-    colors = [COLORS["main"], COLORS["second"], COLORS["third"], COLORS["muted"]]
     cxs = [(i - (len(results) - 1) / 2) * lane_gap for i in range(len(results))]
     _setup_view(vis, (0.0, -2.5 - 4.0 * len(results), 1.5))
 
@@ -642,7 +643,7 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
         lane = vis[f"lane{k}"]
         lane.set_transform(_translation(cx, 0.0, -1.4))
         y = 0.0
-        col = colors[k]
+        col = _LANE_COLORS[k]
         # rail, target mark, block
         lane["rail"].set_object(g.Box([2 * sx * x_max + 1.0, 0.25, 0.08]),
                                 g.MeshLambertMaterial(color=0x9a9a9a))
@@ -713,15 +714,26 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     return Clip(name, title, rec, n_frames / fps)
 
 
+def _scene_args(n_results: int, labels, slowdown: float, fps: int):
+    """Validated ``(labels, slowdown)`` of a scene with ``n_results`` lanes (1 to 4)."""
+    labels = list(labels) if labels is not None else [f"run {i + 1}" for i in range(n_results)]
+    if len(labels) != n_results:
+        raise ValueError(f"labels must have one entry per result ({n_results}), got {len(labels)}")
+    if isinstance(fps, bool) or not isinstance(fps, int) or not 5 <= fps <= 60:
+        raise ValueError(f"fps must be an integer in [5, 60], got {fps!r}")
+    return labels, check_positive(slowdown, "slowdown")
+
+
 def _new_recording(t_end: float, slowdown: float, fps: int):
     """Meshcat module, a :class:`Recorder`, a visualizer writing into it, an
-    empty animation and the number of frames for ``t_end`` s played
-    ``slowdown`` times slower at ``fps``."""
+    empty animation, the number of frames for ``t_end`` s played ``slowdown``
+    times slower at ``fps``, and the simulated time of every frame."""
     mc = _import_meshcat()
     rec = Recorder()
     vis = mc.visualizer.Visualizer(window=rec)
     anim = mc.animation.Animation(default_framerate=fps)
-    return mc, rec, vis, anim, max(2, int(math.ceil(t_end * slowdown * fps)))
+    n_frames = max(2, int(math.ceil(t_end * slowdown * fps)))
+    return mc, rec, vis, anim, n_frames, np.linspace(0.0, t_end, n_frames + 1)
 
 
 def _visibility_keyframes(anim, node, on, n_frames: int) -> None:
@@ -805,31 +817,23 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
     sims = [getattr(r, "sim", r) for r in results]
     if not 1 <= len(sims) <= 4 or not all(isinstance(r, StickSlipResult) for r in sims):
         raise ValueError("results must hold 1 to 4 StickSlipResult (or Verification) objects")
-    labels = list(labels) if labels is not None else [f"run {i + 1}" for i in range(len(sims))]
-    if len(labels) != len(sims):
-        raise ValueError(f"labels must have one entry per result ({len(sims)}), got {len(labels)}")
-    slowdown = check_positive(slowdown, "slowdown")
-    if isinstance(fps, bool) or not isinstance(fps, int) or not 5 <= fps <= 60:
-        raise ValueError(f"fps must be an integer in [5, 60], got {fps!r}")
+    labels, slowdown = _scene_args(len(sims), labels, slowdown, fps)
     t_end = min(float(r.t_final) for r in sims)
-    mc, rec, vis, anim, n_frames = _new_recording(t_end, slowdown, fps)
+    mc, rec, vis, anim, n_frames, tf = _new_recording(t_end, slowdown, fps)
     g = mc.geometry
-    tf = np.linspace(0.0, t_end, n_frames + 1)
-    colors = [COLORS["main"], COLORS["second"], COLORS["third"], COLORS["muted"]]
     gap = 4.0
     _setup_view(vis, (1.0, -2.0 - 2.5 * len(sims), 1.2))
-    turn = mc.transformations.rotation_matrix(math.pi / 2, [0, 0, 1])  # cylinder axis y -> x
     for k, (sim, label) in enumerate(zip(sims, labels)):
         lane = vis[f"lane{k}"]
         lane.set_transform(_translation((k - (len(sims) - 1) / 2) * gap, 0.0, 0.0))
-        col = colors[k]
+        col = _LANE_COLORS[k]
         lane["shaft"].set_object(g.Cylinder(2.0, 0.05), g.MeshLambertMaterial(color=0x808080))
-        lane["shaft"].set_transform(turn)
+        lane["shaft"].set_transform(_TURN_Y_TO_X)
         for d, xpos, rad in ((1, -1.0, 0.9), (2, 1.0, 1.1)):
             disk = lane[f"disk{d}"]
             disk["body"].set_object(g.Cylinder(0.18, rad), g.MeshLambertMaterial(
                 color=_hex(col) if d == 1 else 0xb0b0b0))
-            disk["body"].set_transform(turn)
+            disk["body"].set_transform(_TURN_Y_TO_X)
             disk["spoke"].set_object(g.Box([0.2, 0.08, rad]), g.MeshLambertMaterial(color=0x202020))
             disk["spoke"].set_transform(_translation(0.0, 0.0, rad / 2))
             disk.set_transform(_translation(xpos, 0, 0))
@@ -879,10 +883,113 @@ def partII_clip(T: float = 0.005, t_after: float = 0.5) -> Clip:
     return partII_scene(runs, labels, name="partII_disks")
 
 
+# --------------------------------------------------------------------------
+# Linear axis (Part I case study): ball screw, motor side and carriage, backlash
+# --------------------------------------------------------------------------
+
+def linear_axis_scene(results, labels=None, slowdown: float = 10.0, fps: int = 30,
+                      gap_magnification: float = 25.0, name: str = "linear_axis",
+                      title: str | None = None) -> Clip:
+    """Linear-axis scene: motor, ball screw, nut (motor side) and carriage (load), pulses lit.
+
+    One lane per result. Positions are magnified 1000x (1 mm of travel is one
+    scene unit). The nut on the screw marks the motor side ``x_m`` (what the
+    encoder sees); the carriage is drawn at ``x_m - g (x_m - x_l)``, i.e. the
+    backlash gap between motor and load side magnified ``g`` times more. A
+    post marks ``x = 0``; the block on the motor turns red (green) while a
+    negative (positive) pulse is applied.
+
+    Parameters
+    ----------
+    results : sequence of SampledResult
+        Sampled runs of :class:`workbook.linear_axis.LinearAxis`
+        (:func:`workbook.linear_axis.controlled_run`).
+    labels : sequence of str, optional
+    slowdown : float
+        Playing time per simulated time, > 0.
+    fps : int
+        Frames per second, 5 to 60.
+    gap_magnification : float
+        Extra magnification of ``x_m - x_l``, >= 1.
+    name, title : str
+
+    Returns
+    -------
+    Clip
+    """
+    from .linear_axis import LinearAxis
+    from .simulate import SampledResult
+    results = list(results) if isinstance(results, (list, tuple)) else [results]
+    if not 1 <= len(results) <= 4 or not all(isinstance(r, SampledResult) and isinstance(r.plant, LinearAxis)
+                                             for r in results):
+        raise ValueError("results must hold 1 to 4 SampledResult objects of a LinearAxis")
+    labels, slowdown = _scene_args(len(results), labels, slowdown, fps)
+    gap_magnification = float(gap_magnification)
+    if not gap_magnification >= 1:
+        raise ValueError(f"gap_magnification must be >= 1, got {gap_magnification}")
+    t_end = min(float(r.t[-1]) for r in results)
+    mc, rec, vis, anim, n_frames, tf = _new_recording(t_end, slowdown, fps)
+    g = mc.geometry
+    lane_gap = 1.6
+    _setup_view(vis, (0.0, -1.6 - 0.6 * len(results), 0.8))
+    for k, (res, label) in enumerate(zip(results, labels)):
+        lane = vis[f"lane{k}"]
+        lane.set_transform(_translation(0.0, 0.0, -(k - (len(results) - 1) / 2) * lane_gap))
+        col = _LANE_COLORS[k]
+        lane["screw"].set_object(g.Cylinder(3.0, 0.03), g.MeshLambertMaterial(color=0x909090))
+        lane["screw"].set_transform(_translation(0.2, 0, 0) @ _TURN_Y_TO_X)
+        lane["motor"].set_object(g.Box([0.35, 0.35, 0.35]), g.MeshLambertMaterial(color=0x404040))
+        lane["motor"].set_transform(_translation(-1.5, 0, 0))
+        for sign, color in (("neg", COLORS["impulse_i"]), ("pos", COLORS["third"])):
+            lane[f"pulse_{sign}"].set_object(g.Box([0.39, 0.39, 0.39]), g.MeshBasicMaterial(color=_hex(color)))
+            lane[f"pulse_{sign}"].set_transform(_translation(-1.5, 0, 0))
+        lane["zero"].set_object(g.Box([0.01, 0.01, 0.6]), g.MeshLambertMaterial(color=0x000000))
+        lane["zero"].set_transform(_translation(0, -0.3, 0.1))
+        lane["nut"].set_object(g.Box([0.06, 0.12, 0.12]), g.MeshLambertMaterial(color=0x202020))
+        lane["carriage"].set_object(g.Box([0.3, 0.3, 0.12]), g.MeshLambertMaterial(color=_hex(col)))
+        _label(mc, lane["label"], label, 0.2, 0.0, 0.45, width=1.6, color=col)
+        x_m = np.interp(tf, res.t, res.x[0])
+        x_l = np.interp(tf, res.t, res.x[2])
+        for f in range(n_frames + 1):
+            with anim.at_frame(lane["nut"], f) as fr:
+                fr.set_transform(_translation(x_m[f], 0, 0))
+            with anim.at_frame(lane["carriage"], f) as fr:
+                fr.set_transform(_translation(x_m[f] - gap_magnification * (x_m[f] - x_l[f]), 0, 0.13))
+        # a pulse is lit in every frame whose interval contains a non-zero input sample
+        idx = np.searchsorted(res.t[:-1], tf, side="right") - 1
+        for sign, test in (("neg", res.u < 0), ("pos", res.u > 0)):
+            c = np.concatenate([[0], np.cumsum(test)])
+            lo, hi = idx, np.r_[idx[1:], len(res.u) - 1] + 1
+            on = (c[np.minimum(hi, len(res.u))] - c[np.maximum(lo, 0)]) > 0
+            _visibility_keyframes(anim, lane[f"pulse_{sign}"], on, n_frames)
+    vis.set_animation(anim, play=True, repetitions=1000)
+    title = title or ("Linear axis (virtual): nut = motor side, carriage = load side drawn with the backlash gap "
+                      f"magnified {gap_magnification:g}x; motor block lit during pulses ("
+                      + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")
+    return Clip(name, title, rec, n_frames / fps)
+
+
+def linear_axis_clip(x0: float = -0.6, n_runs: int = 10, seed: int = 0) -> Clip:
+    """The case-study clip: best and worst of ``n_runs`` seeded runs of the virtual axis from ``x0`` (mm)."""
+    from .linear_axis import case_runs, load_linear_axis, rank_runs
+    p = load_linear_axis()
+    ranked = rank_runs(case_runs(p, x0, n=n_runs, seed=seed))
+    results, labels = [], []
+    for which in ("best", "worst"):
+        _, res, _ = ranked[which]
+        results.append(res)
+        labels.append(f"{which}: {res.n_impulses} impulses")
+    return linear_axis_scene(results, labels, name="linear_axis",
+                             title=f"Linear axis (virtual testbed) from x = {x0:g} mm: best and worst of "
+                                   f"{n_runs} seeded runs; nut = motor side, carriage = load side with the "
+                                   "backlash gap magnified 25x, motor block lit during pulses")
+
+
 #: Default clips exported by ``python -m workbook animations``: name -> factory.
 CLIPS = {"partI_rail_ideal": lambda: partI_clip("ideal"),
          "partI_rail_sampled": lambda: partI_clip("sampled"),
-         "partII_disks": partII_clip}
+         "partII_disks": partII_clip,
+         "linear_axis": linear_axis_clip}
 
 
 def export_clips(out, names=None, verbose: bool = True) -> list[Path]:

@@ -414,22 +414,32 @@ class SampledImpulseController:
     def reset(self) -> None:
         """Forget the previous sample and all recorded impulses."""
         self._prev = None
+        self._sign_x = 0          # sign of the last non-zero position sample
         self._armed = True
         self.events: list[Impulse] = []
         self.termination = "t_final"
+
+    def observe(self, state) -> None:
+        """Take ``[x, v]`` as the previous sample without deciding (a detector hold-off)."""
+        self._prev = (float(state[0]), float(state[1]))
+        self._sign_x = self._sign_x if state[0] == 0 else (1 if state[0] > 0 else -1)
 
     def __call__(self, t: float, state) -> float:
         """Pulse height (m/s^2) for the sample starting at ``t`` (s) in state ``[x, v]``."""
         law = self.law
         x, v = float(state[0]), float(state[1])
         prev, self._prev = self._prev, (x, v)
+        sign_x, last = (0 if x == 0 else 1 if x > 0 else -1), self._sign_x
+        if sign_x:
+            self._sign_x = sign_x
         if self.termination == "max_impulses":
             return 0.0
-        fire_i = False
+        # a crossing is a change of the sign of x; a sample exactly at 0 (e.g. a
+        # quantised encoder) does not hide it: compare with the last non-zero sign
+        fire_i = last != 0 and sign_x != 0 and sign_x != last and abs(v) > law.v_deadband
         stopped = self._armed and abs(v) <= law.v_stop
         if prev is not None:
-            xp, vp = prev
-            fire_i = xp != 0.0 and (x > 0) != (xp > 0) and abs(v) > law.v_deadband
+            vp = prev[1]
             stopped = stopped or (self._armed and vp != 0.0 and (v > 0) != (vp > 0))
         weight = 0.0
         if fire_i:

@@ -43,6 +43,8 @@ class Plant(ABC):
     state_units: tuple[str, ...] = ()
     input_name: str = "u"
     input_unit: str = ""
+    #: RK4 sub-steps per :meth:`step` of the default (numerical) step.
+    rk4_substeps: int = 20
 
     @property
     def n_states(self) -> int:
@@ -70,10 +72,10 @@ class Plant(ABC):
     def step(self, t: float, x: np.ndarray, u: float, dt: float) -> np.ndarray:
         """State after holding input ``u`` for ``dt`` seconds from state ``x`` at ``t``.
 
-        The default is 20 classical Runge-Kutta (RK4) sub-steps of :meth:`rhs`;
-        plants with an exact solution override it.
+        The default is :attr:`rk4_substeps` classical Runge-Kutta (RK4)
+        sub-steps of :meth:`rhs`; plants with an exact solution override it.
         """
-        n = 20
+        n = self.rk4_substeps
         h = dt / n
         x = np.asarray(x, dtype=float)
         for i in range(n):

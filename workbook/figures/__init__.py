@@ -12,6 +12,7 @@ the paper figure they reproduce, e.g. ``partI_fig06``; the file is named after
 that key.
 
 Sub-modules: :mod:`workbook.figures.partI` (impulse paper),
+:mod:`workbook.figures.case_study` (its linear-axis case study, virtual),
 :mod:`workbook.figures.partII` (LP paper).
 """
 from __future__ import annotations
@@ -60,12 +61,7 @@ def register(key: str, caption: str):
 
 def registry() -> dict[str, tuple[Callable, str]]:
     """All registered figures ``{key: (function, caption)}``, in registration order."""
-    from . import partI  # noqa: F401  (registers the Part I figures)
-    try:
-        from . import partII  # noqa: F401
-    except ImportError as exc:  # Part II not present in this checkout
-        if "partII" not in str(exc):
-            raise
+    from . import case_study, partI, partII  # noqa: F401  (they register their figures)
     return dict(_REGISTRY)
 
 
