@@ -22,6 +22,17 @@ def best_of(func: Callable[[], object], repeat: int) -> float:
     return best
 
 
+def _reference_rows(repeat: int):
+    """A fixed pure-Python loop: how fast this machine is right now (compare runs with it)."""
+    def loop():
+        s = 0
+        for i in range(1_000_000):
+            s += i
+        return s
+    return [("Machine reference: 1e6-iteration Python loop", best_of(loop, repeat), None,
+             "about 50-70 ms on the machine of the README's figures; scale the rest by it")]
+
+
 def _partI_rows(repeat: int):
     from .examples import numerical_example
     from .impulse import SampledImpulseController, simulate_ideal
@@ -110,7 +121,7 @@ def _partII_rows(repeat: int):
 
 
 #: Sections in print order; later parts append theirs.
-SECTIONS: list[Callable[[int], list]] = [_partI_rows, _explorer_rows, _partII_rows]
+SECTIONS: list[Callable[[int], list]] = [_reference_rows, _partI_rows, _explorer_rows, _partII_rows]
 
 
 def run(quick: bool = False) -> list:

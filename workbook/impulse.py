@@ -429,18 +429,17 @@ class SampledImpulseController:
         law = self.law
         x, v = float(state[0]), float(state[1])
         prev, self._prev = self._prev, (x, v)
-        sign_x, last = (0 if x == 0 else 1 if x > 0 else -1), self._sign_x
+        last = self._sign_x
+        sign_x = 1 if x > 0 else -1 if x < 0 else 0
         if sign_x:
             self._sign_x = sign_x
         if self.termination == "max_impulses":
             return 0.0
         # a crossing is a change of the sign of x; a sample exactly at 0 (e.g. a
         # quantised encoder) does not hide it: compare with the last non-zero sign
-        fire_i = last != 0 and sign_x != 0 and sign_x != last and abs(v) > law.v_deadband
-        stopped = self._armed and abs(v) <= law.v_stop
-        if prev is not None:
-            vp = prev[1]
-            stopped = stopped or (self._armed and vp != 0.0 and (v > 0) != (vp > 0))
+        fire_i = sign_x * last < 0 and abs(v) > law.v_deadband
+        stopped = self._armed and (abs(v) <= law.v_stop or (
+            prev is not None and prev[1] != 0.0 and (v > 0) != (prev[1] > 0)))
         weight = 0.0
         if fire_i:
             w = law.weight_i(v)

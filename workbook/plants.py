@@ -123,7 +123,7 @@ class PiecewiseConstantDamping:
 
     def __call__(self, t):
         """Damping (1/s) at time(s) ``t`` (s); accepts scalars and arrays."""
-        if np.ndim(t) == 0:
+        if isinstance(t, float) or np.ndim(t) == 0:      # (the float test is the fast path)
             return self.values[bisect.bisect_right(self.breakpoints, t)]
         return np.asarray(self.values)[np.searchsorted(self.breakpoints, t, side="right")]
 
@@ -237,8 +237,9 @@ class DampedMass(Plant):
 
     def step(self, t, x, u, dt):
         """Exact ZOH step, with ``D`` held at its value at ``t``."""
-        return np.array(self.exact_step(float(x[0]), float(x[1]), float(u),
-                                        float(self.damping(t)), dt))
+        d = self._damping
+        D = d if isinstance(d, float) else self.damping(float(t))
+        return np.array(self.exact_step(float(x[0]), float(x[1]), float(u), float(D), dt))
 
     def free_motion(self, x0: Sequence[float], t, D: float | None = None) -> np.ndarray:
         """Free motion (``u = 0``) from ``x0`` at the times ``t`` (s), constant ``D``.
