@@ -46,11 +46,28 @@ def test_lifted_matches_recursion(params):
 def test_lifted_and_sparse_agree(small):
     for N in (30, 60):
         a = solve_profile(small, N, form="lifted", solvers=FAST_SOLVERS)
-        b = solve_profile(small, N, form="sparse", solvers=FAST_SOLVERS)
-        assert a.feasible == b.feasible and a.decided
-        if a.feasible:
-            assert np.allclose(a.x[:, -1], b.x[:, -1], atol=1e-6)
-            assert np.allclose(b.x[:, -1], design_model(small).x_target, atol=1e-6)
+        for block in (1, 7, 10, 100):
+            b = solve_profile(small, N, form="sparse", solvers=FAST_SOLVERS, block=block)
+            assert a.feasible == b.feasible and a.decided
+            assert b.miss == pytest.approx(a.miss, abs=1e-7)
+            if a.feasible:
+                assert np.allclose(a.x[:, -1], b.x[:, -1], atol=1e-6)
+                assert np.allclose(b.x[:, -1], design_model(small).x_target, atol=1e-6)
+
+
+def test_sparse_blocks_hold_the_true_states(params):
+    """Plugging the states of any input into the block matrices satisfies them exactly."""
+    from workbook.lp import _scales, _sparse_blocks
+    m = design_model(params, 1e-3)
+    N = 53
+    u = np.random.default_rng(0).uniform(0, params.Umax, N)
+    x = predict_states(m.Ad, m.Bd, u, params.fc, m.x0)
+    S = _scales(m, N)
+    for M in (1, 5, 10, 53, 100):
+        D, d, V, w, nb = _sparse_blocks(m, N, M, S, 0.0)
+        z = np.concatenate([np.concatenate([x[:, min(j * M, N)] / S for j in range(nb + 1)]), u / params.Umax])
+        assert np.abs(D @ z - d).max() < 1e-12                                  # eq. (5)
+        assert np.abs((V @ z - w) - x[2, 1:N] / S[2]).max() < 1e-12            # omega1 rows of eq. (7)
 
 
 @pytest.fixture(scope="module")

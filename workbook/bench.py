@@ -104,19 +104,24 @@ def _partII_rows(repeat: int):
         rows.append((f"Part II min-time search T=0.1 ms, {label}", t, 10.0,
                      f"N={r[0].N}, {r[0].n_solves} LPs ({len(fine)} at 0.1 ms, decided by "
                      f"{'/'.join(deciders)}){und}"))
+    from .lp import SPARSE_BLOCK
+    forms = (("lifted", 1, "lifted form (4)-(7)"), ("sparse", SPARSE_BLOCK, f"sparse form, block {SPARSE_BLOCK}"),
+             ("sparse", 1, "sparse form, block 1"))
     for N, T, reps in ((500, 1.6e-3, repeat), (1000, 0.8e-3, 1)):   # feasible: t_f = 0.8 s
         for label, solvers in orders:
             res = {}
-            for form in ("lifted", "sparse"):
-                runs = [solve_profile(p, N, T=T, form=form, solvers=solvers) for _ in range(reps)]
-                res[form] = (min(x.solve_time for x in runs), min(x.wall_time for x in runs))
-            ratio, wall_ratio = res["lifted"][0] / res["sparse"][0], res["lifted"][1] / res["sparse"][1]
-            goal = res["lifted"][0] / 20 if N == 500 else None
-            rows.append((f"Part II one LP N={N}, lifted form (4)-(7), {label}", res["lifted"][0], None,
-                         f"solve; build + solve {res['lifted'][1] * 1e3:.0f} ms"))
-            rows.append((f"Part II one LP N={N}, sparse form, {label}", res["sparse"][0], goal,
-                         f"solve lifted/sparse = {ratio:.1f}x{' (goal >= 20x)' if goal else ''}; "
-                         f"build + solve {res['sparse'][1] * 1e3:.0f} ms, {wall_ratio:.1f}x"))
+            for form, block, _ in forms:
+                runs = [solve_profile(p, N, T=T, form=form, solvers=solvers, block=block) for _ in range(reps)]
+                res[form, block] = (min(x.solve_time for x in runs), min(x.wall_time for x in runs))
+            lift = res["lifted", 1]
+            rows.append((f"Part II one LP N={N}, lifted form (4)-(7), {label}", lift[0], None,
+                         f"solve; build + solve {lift[1] * 1e3:.0f} ms"))
+            for form, block, name in forms[1:]:
+                s = res[form, block]
+                goal = lift[0] / 20 if (N == 500 and block == SPARSE_BLOCK) else None
+                rows.append((f"Part II one LP N={N}, {name}, {label}", s[0], goal,
+                             f"solve lifted/sparse = {lift[0] / s[0]:.1f}x{' (goal >= 20x)' if goal else ''}; "
+                             f"build + solve {s[1] * 1e3:.0f} ms, {lift[1] / s[1]:.1f}x"))
     return rows
 
 

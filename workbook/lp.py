@@ -4,7 +4,8 @@
 * :func:`lifted_lp`: the paper's block form (4)-(7), explicit matrices (for
   display on small N), with the erratum of (7) corrected.
 * :func:`solve_profile`: one feasibility LP in the lifted or the sparse form
-  (states as variables, dynamics as equalities), modelled in cvxpy, solved by
+  (states as variables, dynamics as equalities; the states every
+  :data:`SPARSE_BLOCK` samples, lifted in between), modelled in cvxpy, solved by
   HiGHS with a time limit and a fallback, scaled, with the solver status.
   Feasibility is decided through the *final-state miss*: the final-state
   equality (6) is relaxed to ``|x(N+1) - x_f| <= m`` (scaled) and ``m`` is
@@ -40,7 +41,8 @@ from .friction import rigid_body_min_time
 from .stickslip import (SLIP_NEG, SLIP_POS, StickSlipResult, TwoMassParameters, load_two_mass,
                         residual_vibration, simulate_stickslip)
 
-__all__ = ["STATUSES", "DESIGNS", "DEFAULT_SOLVERS", "FAST_SOLVERS", "discretize", "DesignModel", "design_model", "predict_states",
+__all__ = ["STATUSES", "DESIGNS", "DEFAULT_SOLVERS", "FAST_SOLVERS", "SPARSE_BLOCK", "MISS_FEASIBLE",
+           "MISS_INFEASIBLE", "discretize", "DesignModel", "design_model", "predict_states",
            "LiftedLP", "lifted_lp", "LPResult", "solve_profile", "MinTimeResult", "min_time",
            "Verification", "verify_profile", "decimate", "write_profile_csv", "read_profile_csv",
            "pulse_summary", "installed_lp_solvers", "StiffnessSweep", "stiffness_sweep",
@@ -60,6 +62,11 @@ FAST_SOLVERS = ("CLARABEL", "HIGHS-ipm")
 #: an LP counts as feasible, and above which it counts as infeasible; in
 #: between the LP is undecided (status ``unknown``).
 MISS_FEASIBLE, MISS_INFEASIBLE = 1e-8, 1e-7
+#: Samples per block of the sparse form: states are decision variables every
+#: ``SPARSE_BLOCK`` samples and lifted (eq. (4)) in between. 1 is the
+#: one-sample form; 10 solves about twice as fast with HiGHS and Clarabel
+#: (N = 500 to 7200, ``python -m workbook bench``).
+SPARSE_BLOCK = 10
 
 
 def discretize(A, B, T: float):
@@ -229,6 +236,8 @@ class LPResult:
     N, T : int, float
     form : str
         ``"sparse"`` or ``"lifted"``.
+    block : int
+        Samples per block of the sparse form (1 for the lifted form: unused).
     solver : str
         Solver that decided (e.g. ``"HIGHS"``, ``"HIGHS-ipm"``, ``"CLARABEL"``).
     solve_time : float
@@ -247,6 +256,7 @@ class LPResult:
     N: int
     T: float
     form: str
+    block: int
     solver: str
     solve_time: float
     wall_time: float
@@ -282,7 +292,68 @@ def _scales(model: DesignModel, N: int) -> np.ndarray:
     return np.where(s > 0, s, 1.0)
 
 
-def _build_cvxpy(model: DesignModel, N: int, form: str, eps: float, eps_torque: float):
+def _sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: float):
+    """Scaled matrices of the sparse form with states every ``block`` samples.
+
+    Decision vector ``[X, v]``: ``X[:, j]`` is the state after ``j * block``
+    inputs, divided by the ranges ``S``; ``u = Umax v``. Within a block of
+    length ``L`` the states are lifted as in eq. (4):
+    ``x(s0 + q) = A^q X_j + sum_{l<q} A^{q-1-l} B (u(s0+l) - fc)``. Returns
+    ``(D, d, V, w, nb)``: the dynamics ``D [X; v] = d`` (eq. (5) over each
+    block), the velocity rows ``V [X; v] >= w`` (eq. (7), one per sample
+    ``s = 1..N-1``) and the number of blocks. ``block = 1`` is the
+    one-sample sparse form; ``block >= N`` is the lifted form plus the two
+    end states.
+    """
+    import scipy.sparse as sp
+    p = model.params
+    Ad, Bd, c = model.Ad, model.Bd, model.i_vel
+    n = len(Bd)
+    M = min(block, N)
+    Apow = np.empty((M + 1, n, n))
+    Apow[0] = np.eye(n)
+    for i in range(M):
+        Apow[i + 1] = Ad @ Apow[i]
+    AB = Apow[:M] @ Bd                                     # A^i B, i = 0..M-1
+    cab = AB[:, c]                                         # C A^i B
+    starts = np.arange(0, N, M)
+    nb = len(starts)
+    nX = n * (nb + 1)                                      # columns of X; v follows
+    D, V = ([], [], []), ([], [], [])                      # COO triplets (row, col, value)
+    d, w = [], []
+
+    def put(triplets, r0, c0, dense):
+        rr, cc = np.nonzero(dense)
+        triplets[0].append(rr + r0)
+        triplets[1].append(cc + c0)
+        triplets[2].append(dense[rr, cc])
+
+    row_v = 0
+    for j, s0 in enumerate(starts):
+        L = min(M, N - s0)
+        # x(s0 + L) = A^L x(s0) + sum_i A^{L-1-i} B (u(s0+i) - fc), scaled by S      (eq. (5))
+        put(D, j * n, j * n, -Apow[L] * (1 / S)[:, None] * S[None, :])
+        put(D, j * n, (j + 1) * n, np.eye(n))
+        put(D, j * n, nX + s0, -(AB[:L][::-1] * p.Umax / S).T)
+        d.append(-AB[:L].sum(axis=0) * p.fc / S)
+        # omega1 after q inputs of the block, q = 1..L, except at s = N             (eq. (7))
+        q = np.arange(1, L + 1)
+        q = q[s0 + q < N]
+        if len(q):
+            put(V, row_v, j * n, Apow[q][:, c, :] * S[None, :] / S[c])
+            toe = np.zeros((len(q), L))
+            for k, qk in enumerate(q):
+                toe[k, :qk] = cab[:qk][::-1]                    # C A^{q-1-l} B, l = 0..q-1
+            put(V, row_v, nX + s0, toe * p.Umax / S[c])
+            w.append(eps / S[c] + np.cumsum(cab)[q - 1] * p.fc / S[c])
+            row_v += len(q)
+    cat = np.concatenate
+    Dm = sp.csr_matrix((cat(D[2]), (cat(D[0]), cat(D[1]))), shape=(n * nb, nX + N))
+    Vm = sp.csr_matrix((cat(V[2]), (cat(V[0]), cat(V[1]))), shape=(row_v, nX + N)) if row_v else None
+    return Dm, cat(d), Vm, (cat(w) if w else np.zeros(0)), nb
+
+
+def _build_cvxpy(model: DesignModel, N: int, form: str, eps: float, eps_torque: float, block: int = 1):
     """The scaled LP: minimise the final-state miss ``m`` subject to (5) or (4), (7), (8).
 
     Returns ``(problem, v, m)`` with ``u = Umax v``.
@@ -302,25 +373,16 @@ def _build_cvxpy(model: DesignModel, N: int, form: str, eps: float, eps_torque: 
         rs[0] = Umax
         cons.append((L.V * Umax / rs[:, None]) @ v <= L.h / rs)  # eq. (7), rows scaled
     elif form == "sparse":
-        import scipy.sparse as sp
+        D, d, V, w, nb = _sparse_blocks(model, N, block, S, eps)
         n = len(model.Bd)
-        # decision vector z = [vec(X) (column-major, X[:, k] = x(k+1) / S), v]
-        X = cp.Variable(n * (N + 1), name="x_scaled")             # x = S * X
-        At = model.Ad * (1 / S)[:, None] * S[None, :]
-        bt = model.Bd * Umax / S
-        ct = model.Bd * fc / S
-        I_N = sp.identity(N, format="csr")
-        shift = sp.hstack([I_N, sp.csr_matrix((N, 1))])           # picks x(k), k = 1..N
-        nxt = sp.hstack([sp.csr_matrix((N, 1)), I_N])             # picks x(k+1)
-        Dx = sp.kron(nxt, sp.identity(n)) - sp.kron(shift, sp.csr_matrix(At))
-        Du = -sp.kron(I_N, sp.csr_matrix(bt.reshape(n, 1)))
-        cons += [Dx @ X + Du @ v == -np.tile(ct, N),              # eq. (5), one sample at a time
+        X = cp.Variable(n * (nb + 1), name="x_scaled")            # x = S * X at block boundaries
+        z = cp.hstack([X, v])
+        cons += [D @ z == d,                                      # eq. (5), block by block
                  X[:n] == model.x0 / S,                          # x(1)
-                 cp.abs(X[n * N:] - model.x_target / S) <= m,    # eq. (6), relaxed by m
+                 cp.abs(X[n * nb:] - model.x_target / S) <= m,   # eq. (6), relaxed by m
                  v[0] >= (p.fs + eps_torque) / Umax]             # eq. (7), row 1
-        if N > 1:
-            idx = c + n * np.arange(1, N)
-            cons.append(X[idx] >= eps / S[c])                    # eq. (7), rows 2..N
+        if V is not None:
+            cons.append(V @ z >= w)                              # eq. (7), rows 2..N
     else:
         raise ValueError(f"form must be 'sparse' or 'lifted', got {form!r}")
     return cp.Problem(cp.Minimize(m), cons), v, m
@@ -400,7 +462,8 @@ def _attempt(prob, name: str, time_limit: float):
 def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, design: str = "nominal",
                   form: str = "sparse", solvers=DEFAULT_SOLVERS,
                   time_limit: float = 20.0, eps_velocity: float | None = None,
-                  eps_torque: float = 0.0, model: DesignModel | None = None) -> LPResult:
+                  eps_torque: float = 0.0, model: DesignModel | None = None,
+                  block: int = SPARSE_BLOCK) -> LPResult:
     """Decide the feasibility LP (5)-(8) (robust: with (16)) for ``N`` samples of ``T`` s.
 
     The final-state equality (6) is relaxed by a miss ``m`` that is
@@ -416,8 +479,9 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
         Sampling time (s); default ``params.T``.
     design : {"nominal", "robust"}
     form : {"sparse", "lifted"}
-        Sparse: states as variables, dynamics (5) as equalities. Lifted: the
-        paper's block form (4)-(7).
+        Sparse: states as variables, dynamics (5) as equalities (the states
+        every ``block`` samples, lifted in between). Lifted: the paper's
+        block form (4)-(7).
     solvers : sequence of str
         Tried in order until one decides: ``"HIGHS-ipm"`` (interior point, no
         crossover), ``"HIGHS"`` (dual simplex: vertex solutions, which
@@ -429,19 +493,24 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
         Numerical zero of eq. (7) (rad/s); default ``params.eps_velocity``.
     eps_torque : float
         Margin of the first input above stiction (N m), default 0.
+    model : DesignModel, optional
+        The discrete model (default: :func:`design_model` of ``params``, ``T``, ``design``).
+    block : int
+        Samples per block of the sparse form, >= 1 (default :data:`SPARSE_BLOCK`).
 
     Returns
     -------
     LPResult
     """
     N = check_int(N, "N", 2)
+    block = check_int(block, "block", 1)
     time_limit = check_positive(time_limit, "time_limit")
     if not solvers:
         raise ValueError("solvers must name at least one solver")
     model = design_model(params, T, design) if model is None else model
     eps = params.eps_velocity if eps_velocity is None else check_positive(eps_velocity, "eps_velocity", True)
     t0 = time.perf_counter()
-    prob, v, m = _build_cvxpy(model, N, form, eps, eps_torque)
+    prob, v, m = _build_cvxpy(model, N, form, eps, eps_torque, block)
     attempts = []
     status, name, miss = "unknown", solvers[0], None
     for name in solvers:
@@ -463,7 +532,7 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
         u = np.clip(np.asarray(v.value, dtype=float) * params.Umax, 0.0, params.Umax)
         x = predict_states(model.Ad, model.Bd, u, params.fc, model.x0)
     return LPResult(status=status, feasible=feasible, miss=miss, u=u, x=x, N=N, T=model.T, form=form,
-                    solver=name, solve_time=solve_time, wall_time=time.perf_counter() - t0,
+                    block=block if form == "sparse" else 1, solver=name, solve_time=solve_time, wall_time=time.perf_counter() - t0,
                     attempts=attempts, model=model)
 
 
@@ -549,7 +618,8 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
              form: str = "sparse", N_max: int | None = None,
              time_limit: float = 20.0, solvers=DEFAULT_SOLVERS,
              progress: bool | Callable[[str], None] = False, eps_velocity: float | None = None,
-             x_f: float | None = None, coarse_T: float | None = None) -> MinTimeResult:
+             x_f: float | None = None, coarse_T: float | None = None,
+             block: int = SPARSE_BLOCK) -> MinTimeResult:
     """Minimum-time profile: the feasibility boundary on ``N`` at fixed ``T`` (Sec. II-A).
 
     The paper bisects on ``N``. Here the minimal final-state miss ``m*(N)``
@@ -585,6 +655,8 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
         Search at this coarser sampling time first, and start the fine
         search at its boundary (with the miss slope it measured): usually
         two fine LPs. The fine result is still proved to one sample.
+    block : int
+        Samples per block of the sparse form (see :func:`solve_profile`).
 
     Raises
     ------
@@ -603,7 +675,8 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     history, undecided, cache, misses = [], [], {}, {}
 
     def solve(N, step):
-        r = solve_profile(params, N, T, design, form, solvers, time_limit, eps_velocity, model=model)
+        r = solve_profile(params, N, T, design, form, solvers, time_limit, eps_velocity, model=model,
+                          block=block)
         cache[N] = r
         misses[N] = r.miss if r.feasible is False else None
         history.append((N, r.status, r.solver, r.solve_time, r.miss, step))
@@ -618,7 +691,7 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     coarse, slope, start = None, None, []
     if coarse_T is not None and check_positive(coarse_T, "coarse_T") > T:
         coarse = min_time(params, design, coarse_T, form, time_limit=time_limit, solvers=solvers,
-                          progress=progress, eps_velocity=eps_velocity, x_f=x_f)
+                          progress=progress, eps_velocity=eps_velocity, x_f=x_f, block=block)
         cm = {h[0]: h[4] for h in coarse.history if h[1] == "infeasible"}
         t_est = coarse.t_min
         root = _secant_root(cm)
