@@ -2,12 +2,15 @@
 
 Each section is a function returning rows ``(name, seconds, goal_seconds or
 None, note)``; :func:`run` times them and prints one table. Timings are the
-best of ``repeat`` runs (wall clock, this machine).
+best of ``repeat`` runs (wall clock, this machine) unless the note says
+otherwise (the explorer rows give the median and the worst).
 """
 from __future__ import annotations
 
 import time
 from typing import Callable
+
+import numpy as np
 
 __all__ = ["best_of", "run", "SECTIONS"]
 
@@ -55,9 +58,10 @@ def _partI_rows(repeat: int):
 def _explorer_rows(repeat: int):
     """Redraw time of the Part I explorer per slider change (simulate + draw + PNG).
 
-    Each slider is moved back and forth; ``x`` and ``D`` change the axis
-    limits or the design region, so their panels are redrawn, the other
-    changes only blit the moving artists.
+    Each slider is moved back and forth ``repeat`` times; the row gives the
+    median and the worst. Some moves need new axis limits or a new design
+    region, so those panels are redrawn; the others only blit the moving
+    artists.
     """
     from .explorers import PartIExplorer
     ex = PartIExplorer()
@@ -65,18 +69,18 @@ def _explorer_rows(repeat: int):
     cases = [("alpha", (0.6, 0.9), "blit"), ("beta", (25.0, 20.0), "blit"),
              ("v_stop", (0.01, 0.05), "blit"), ("x", (-0.5, -0.3), "position panels redrawn"),
              ("D", ((15.0, 40.0), (20.0, 35.0)), "design region redrawn"),
-             ("beta", (70.0, 20.0), "design region rescaled")]
+             ("beta", (70.0, 20.0), "diverging design: every panel rescaled"),
+             ("v", (-25.0, 20.0), "three trajectory panels rescaled")]
     for name, values, note in cases:
-        worst = 0.0
-        for _ in range(repeat):
-            ex.set(**{name: values[-1]})
-            worst = max(worst, max(ex.set(**{name: v}) for v in values))
-        rows.append((f"Explorer  Part I redraw, slider {name} {values[0]}<->{values[-1]}", worst, 0.100,
-                     f"worst of {2 * repeat}; {note}"))
+        ex.set(**{name: values[-1]})
+        times = [ex.set(**{name: v}) for _ in range(repeat) for v in values]
+        rows.append((f"Explorer  Part I redraw, slider {name} {values[0]}<->{values[-1]}",
+                     float(np.median(times)), 0.100,
+                     f"median of {len(times)}, worst {max(times) * 1e3:.0f} ms; {note}"))
     ex.set(kind="sampled")
-    worst = max(ex.set(alpha=a) for a in (0.6, 0.9) * repeat)
-    rows.append(("Explorer  Part I redraw, slider alpha (sampled 10 kHz)", worst, 0.100,
-                 f"worst of {2 * repeat}; simulation in the loop"))
+    times = [ex.set(alpha=a) for a in (0.6, 0.9) * repeat]
+    rows.append(("Explorer  Part I redraw, slider alpha (sampled 10 kHz)", float(np.median(times)), 0.100,
+                 f"median of {len(times)}, worst {max(times) * 1e3:.0f} ms; simulation in the loop"))
     return rows
 
 

@@ -121,15 +121,22 @@ def _sticky_limits(values, current=None, ticks: int = 6):
     """Axis limits on round values around ``values``; ``current`` kept while it still fits.
 
     ``current`` stays if it contains every value and the values span at least
-    a third of it, so small slider moves do not redraw the axes.
+    a third of it. Otherwise the new limits also cover ``current`` when that
+    keeps the same one-third rule, so moving a slider back and forth settles
+    on limits that fit both ends and the axes stop being redrawn.
     """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     lo, hi = (float(v.min()), float(v.max())) if v.size else (-1.0, 1.0)
     span = hi - lo if hi > lo else max(abs(hi), 1e-3)
-    if current is not None and current[0] <= lo and hi <= current[1] and current[1] - current[0] <= 3 * span:
-        return current
-    lo, hi = lo - 0.05 * span, hi + 0.05 * span
+    if current is not None:
+        if current[0] <= lo and hi <= current[1] and current[1] - current[0] <= 3 * span:
+            return current
+        ulo, uhi = min(lo, current[0]), max(hi, current[1])
+        if uhi - ulo <= 3 * span:
+            lo, hi = ulo, uhi
+    pad = 0.05 * (hi - lo if hi > lo else span)
+    lo, hi = lo - pad, hi + pad
     step = _nice_step((hi - lo) / ticks)
     return (math.floor(lo / step) * step, math.ceil(hi / step) * step)
 
@@ -249,7 +256,8 @@ class PartIExplorer:
                                                         label=f"control ({ctrl})")
                 self._lines["t_" + ctrl], = ax_v.plot([], [], m, color=c, ms=4, ls="none")
             self._lines["start"], = ax_ph.plot([], [], "ko", ms=4, label="initial state")
-            ax_ph.legend(loc="upper right", fontsize=7)
+            # a title instead of a legend: a legend costs ~20 ms whenever the panel is redrawn
+            ax_ph.set_title("phase plane: ▼ control (i), ▲ control (ii), ● initial state", fontsize=9)
             self._band = ax_x.axhspan(-p["x_deadband"], p["x_deadband"], color=COLORS["region"],
                                       alpha=0.5, lw=0)
         self._dynamic = [(ax_ph, self._lines[k]) for k in ("phase", "ph_i", "ph_ii", "start")] + \
@@ -258,23 +266,39 @@ class PartIExplorer:
         for _, artist in self._dynamic:
             artist.set_animated(True)
         self.figure, self._axes = fig, dict(phase=ax_ph, region=ax_reg, x=ax_x, v=ax_v)
-        self._region_key, self._limits, self._bg, self._cells = None, None, None, {}
+        self._region_key, self._limits, self._bg, self._bg_base, self._cells = None, None, None, None, {}
+        self._region_artists, self._region_patch = [], None
 
-    def _update_region(self) -> bool:
-        """Redraw the design-region panel if the damping range (or beta's scale) changed."""
+    def _update_region(self) -> tuple[bool, bool]:
+        """Redo the design-region content if needed: ``(changed, axes must be redrawn)``.
+
+        The region, its curves, labels, legend and title are kept out of the
+        background (animated artists) and drawn over it once per damping
+        range (:meth:`_compose_region`). The axes themselves (ticks) are
+        redrawn only when the beta axis must grow or shrink: its top snaps to
+        round values.
+        """
         from .figures.partI import plot_design_region
         p = self.params
         ax = self._axes["region"]
-        top = max(3 * p["D_max"], 1.1 * p["beta"])
-        key = (p["D_min"], p["D_max"])
-        if key == self._region_key and top <= ax.get_ylim()[1]:
-            return False
-        ax.cla()
-        plot_design_region(p["D_min"], p["D_max"], ax=ax, n=80)
-        ax.set_ylim(0, max(top, ax.get_ylim()[1]))
-        self._lines["design"], = ax.plot([], [], "o", ms=8, mec="k", zorder=5, animated=True)
+        want = max(3 * p["D_max"], 1.1 * p["beta"])
+        top = math.ceil(want / _nice_step(want / 4)) * _nice_step(want / 4)
+        key = (p["D_min"], p["D_max"], top)
+        if key == self._region_key:
+            return False, False
+        for artist in self._region_artists:
+            artist.remove()
+        before = set(ax.get_children())
+        plot_design_region(p["D_min"], p["D_max"], ax=ax, n=80, top=top)
+        ax.set_ylim(0, top)
+        self._region_artists = [a for a in ax.get_children() if a not in before]
+        if "design" not in self._lines:
+            self._lines["design"], = ax.plot([], [], "o", ms=8, mec="k", zorder=5)
+        for artist in self._region_artists + [ax.title, self._lines["design"]]:
+            artist.set_animated(True)
+        rescaled = self._region_key is None or self._region_key[2] != top
         self._region_key = key
-        return True
+        return True, rescaled
 
     def _update_limits(self, x, v) -> set:
         """Snap the position and velocity ranges to round values; the names of the axes changed."""
@@ -311,7 +335,7 @@ class PartIExplorer:
                 "x": Bbox([[0, 0], [mid_bottom, mid_y]]), "v": Bbox([[mid_bottom, 0], [W, mid_y]])}
 
     def _draw_background(self, names=()):
-        """Draw the static parts and cache their pixels.
+        """Draw the static parts and cache their pixels (``_bg_base``), then the region (``_bg``).
 
         The first call draws the whole figure and freezes its layout; later
         calls redraw only the panels in ``names`` (their grid cells are
@@ -319,14 +343,14 @@ class PartIExplorer:
         """
         from matplotlib.patches import Rectangle
         canvas = self.figure.canvas
-        if self._bg is None:
+        if self._bg_base is None:
             canvas.draw()
             self.figure.set_layout_engine("none")  # freeze the layout: no re-layout per update
             canvas.draw()
             self._cells = self._panel_cells()
         else:
             r = canvas.get_renderer()
-            canvas.restore_region(self._bg)
+            canvas.restore_region(self._bg_base)
             for k in names:
                 box = self._cells[k]
                 blank = Rectangle((box.x0, box.y0), box.width, box.height, transform=None,
@@ -334,6 +358,21 @@ class PartIExplorer:
                 blank.set_figure(self.figure)
                 blank.draw(r)
                 self._axes[k].draw(r)
+        self._bg_base = canvas.copy_from_bbox(self.figure.bbox)
+        if "region" in names or self._region_patch is None:
+            self._compose_region()
+        else:                          # the region cell is unchanged: paste its cached pixels
+            canvas.restore_region(self._region_patch)
+            self._bg = canvas.copy_from_bbox(self.figure.bbox)
+
+    def _compose_region(self):
+        """``_bg`` = the cached background plus the design-region content (drawn once per range)."""
+        canvas = self.figure.canvas
+        canvas.restore_region(self._bg_base)
+        ax = self._axes["region"]
+        for artist in self._region_artists + [ax.title]:
+            ax.draw_artist(artist)
+        self._region_patch = canvas.copy_from_bbox(self._cells["region"])
         self._bg = canvas.copy_from_bbox(self.figure.bbox)
 
     def _render(self) -> bytes:
@@ -394,11 +433,14 @@ class PartIExplorer:
         self._band.set_height(2 * p["x_deadband"])
         stale = self._update_limits(np.r_[xv[0], p["x"], -p["x_deadband"], p["x_deadband"]],
                                     np.r_[xv[1], p["v"]])
-        if self._update_region():
+        changed, rescaled = self._update_region()
+        if rescaled:
             stale.add("region")
         first = self._bg is None
         if stale or first:
             self._draw_background(stale)
+        elif changed:
+            self._compose_region()
         lo, hi = beta_interval(p["alpha"], p["D_min"], p["D_max"])
         inside = lo < p["beta"] < hi
         L["design"].set_data([p["alpha"]], [p["beta"]])

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import check_positive
 from ..examples import numerical_example
 from ..impulse import (HybridResult, ImpulseLaw, SampledImpulseController, beta_interval,
                        beta_for_cycle_ratio, simulate_ideal)
@@ -133,7 +134,8 @@ def plot_free_motion(plant: DampedMass, x0, n_traj: int = 7, ax=None):
     return fig
 
 
-def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int = 200):
+def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int = 200,
+                       top: float | None = None):
     """Admissible alpha-beta region for a damping range (our addition).
 
     Shaded: ``D_max/2 < beta < D_min alpha/(2 alpha - 1)`` (kick reaches 0 and
@@ -145,11 +147,16 @@ def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int 
     ----------
     points : list of (alpha, beta, label), optional
         Designs to mark.
+    n : int
+        Number of alpha values of the curves.
+    top : float, optional
+        Upper end of the beta axis (1/s); default ``3 D_max`` (or higher if
+        the region reaches higher there).
     """
     fig, ax = new_figure(ax=ax)
     alpha = np.linspace(0.501, 0.999, n)
     lo, hi = np.array([beta_interval(a, D_min, D_max) for a in alpha]).T
-    top = max(3 * D_max, float(np.max(np.minimum(hi, 3 * D_max))))
+    top = 3 * D_max if top is None else check_positive(top, "top")
     for level in (0.1, 0.25, 0.5, 0.75):      # iso-lines of the worst-case cycle ratio (at D_min)
         b_iso = beta_for_cycle_ratio(level, alpha, D_min)
         keep = (b_iso <= top) & (b_iso > D_max / 2)
