@@ -334,6 +334,18 @@ class PartIExplorer:
         return {"phase": Bbox([[0, mid_y], [mid_top, H]]), "region": Bbox([[mid_top, mid_y], [W, H]]),
                 "x": Bbox([[0, 0], [mid_bottom, mid_y]]), "v": Bbox([[mid_bottom, 0], [W, mid_y]])}
 
+    def _pin_axis_labels(self):
+        """Fix every axis label where the first draw put it (``set_label_coords``).
+
+        Matplotlib otherwise re-measures all tick labels on every draw to
+        place the axis labels (about 4 ms per axis): with the layout frozen
+        the labels may as well stay put.
+        """
+        for ax in self._axes.values():
+            for axis in (ax.xaxis, ax.yaxis):
+                anchor = axis.label.get_transform().transform(axis.label.get_position())
+                axis.set_label_coords(*ax.transAxes.inverted().transform(anchor))
+
     def _draw_background(self, names=()):
         """Draw the static parts and cache their pixels (``_bg_base``), then the region (``_bg``).
 
@@ -348,6 +360,7 @@ class PartIExplorer:
             self.figure.set_layout_engine("none")  # freeze the layout: no re-layout per update
             canvas.draw()
             self._cells = self._panel_cells()
+            self._pin_axis_labels()
         else:
             r = canvas.get_renderer()
             canvas.restore_region(self._bg_base)
