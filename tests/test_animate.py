@@ -1,6 +1,5 @@
 """meshcat ownership: server lifecycle (127.0.0.1, reuse, shutdown), modes, static clips."""
 import os
-import signal
 import subprocess
 import sys
 import textwrap

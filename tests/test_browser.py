@@ -176,6 +176,25 @@ def _assert_widgets_fine(page):
     assert "model not found" not in text.lower()
 
 
+def _open_explorer(page, url, token, notebook, css, n_clips):
+    """Run ``notebook``; wait for its explorer (``css``), its image and ``n_clips`` 3-D clips.
+
+    Returns the explorer locator and the image's first ``src``.
+    """
+    _run_notebook(page, url, token, notebook)
+    explorer = page.locator(css)
+    explorer.wait_for(state="visible", timeout=90_000)
+    img = explorer.locator("img")
+    img.wait_for(state="visible", timeout=60_000)
+    page.wait_for_function(
+        f"() => document.querySelectorAll('.jp-OutputArea-output iframe[srcdoc]').length >= {n_clips}",
+        timeout=90_000)
+    _assert_widgets_fine(page)
+    before = img.get_attribute("src")
+    assert before and before.startswith(("data:image/png", "blob:"))
+    return explorer, before
+
+
 def _move_slider_and_wait(page, explorer, css, index, key, presses, before):
     """Move the ``index``-th slider with the keyboard; wait until the image changes."""
     handle = explorer.locator(".widget-slider .noUi-handle").nth(index)
@@ -190,18 +209,9 @@ def test_explorer_widgets_render_and_react(lab, browser):
     url, token = lab
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     try:
-        _run_notebook(page, url, token, "12_explorer_partI.ipynb")
-        explorer = page.locator(".workbook-explorer-partI")
-        explorer.wait_for(state="visible", timeout=60_000)
-        img = explorer.locator("img")
-        img.wait_for(state="visible", timeout=30_000)
-        page.wait_for_function(
-            "() => document.querySelectorAll('.jp-OutputArea-output iframe[srcdoc]').length >= 2",
-            timeout=60_000)
-        _assert_widgets_fine(page)
+        explorer, before = _open_explorer(page, url, token, "12_explorer_partI.ipynb",
+                                          ".workbook-explorer-partI", n_clips=2)
         assert explorer.locator(".widget-slider").count() >= 7
-        before = img.get_attribute("src")
-        assert before and before.startswith(("data:image/png", "blob:"))
         shots = _screenshot_dir()
         if shots:
             explorer.screenshot(path=str(shots / "explorer_partI.png"))
@@ -215,19 +225,10 @@ def test_partII_explorer_renders_and_reacts(lab, browser):
     url, token = lab
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     try:
-        _run_notebook(page, url, token, "13_explorer_partII.ipynb")
-        explorer = page.locator(".workbook-explorer-partII")
-        explorer.wait_for(state="visible", timeout=90_000)
-        img = explorer.locator("img")
-        img.wait_for(state="visible", timeout=60_000)
-        page.wait_for_function(  # the 3-D clip of the last cell
-            "() => document.querySelectorAll('.jp-OutputArea-output iframe[srcdoc]').length >= 1",
-            timeout=90_000)
-        _assert_widgets_fine(page)
+        explorer, before = _open_explorer(page, url, token, "13_explorer_partII.ipynb",
+                                          ".workbook-explorer-partII", n_clips=1)
         assert explorer.locator(".widget-slider").count() == 2          # stiffness, friction error
         assert "t_min = " in explorer.inner_text()
-        before = img.get_attribute("src")
-        assert before and before.startswith(("data:image/png", "blob:"))
         _move_slider_and_wait(page, explorer, ".workbook-explorer-partII", 0, "ArrowRight", 10, before)
         assert "10" in explorer.locator(".widget-readout").first.inner_text()   # stiffness error +10 %
         page.wait_for_function("() => document.querySelector('.workbook-explorer-partII')"

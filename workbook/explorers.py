@@ -30,7 +30,6 @@ import time
 import numpy as np
 
 from ._checks import check_finite_array, check_positive, check_range
-from .examples import numerical_example
 from .figures import COLORS, STYLE
 from .figures.partI import dense_trajectory
 from .impulse import HybridResult, ImpulseLaw, SampledImpulseController, beta_interval, simulate_ideal
@@ -424,7 +423,6 @@ class PartIExplorer:
         """Re-simulate with :attr:`params`, move the artists, render; return the time (s)."""
         t0 = time.perf_counter()
         p = self.params
-        ax = self._axes
         if p["D_min"] <= 0 or p["D_min"] > p["D_max"]:
             raise ValueError(f"D range must satisfy 0 < D_min <= D_max, got {p['D_min']}, {p['D_max']}")
         r = partI_simulate(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),

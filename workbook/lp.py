@@ -29,7 +29,7 @@ import io
 import math
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -360,7 +360,7 @@ def _build_cvxpy(model: DesignModel, N: int, form: str, eps: float, eps_torque: 
     """
     import cvxpy as cp
     p = model.params
-    Umax, fc = p.Umax, p.fc
+    Umax = p.Umax
     v = cp.Variable(N, name="u_over_Umax")                       # u = Umax v
     m = cp.Variable(name="final_state_miss")
     cons = [v >= 0, v <= 1]                                      # eq. (8)

@@ -630,7 +630,7 @@ def simulate_stickslip(plant: TwoMassFriction, u, T: float, x0=None, t_final: fl
         values.append(float(u_after))
     ends = starts[1:] + [t_final]
 
-    fs, J1 = plant.fs, plant.J1
+    fs = plant.fs
     segs_t0, segs_t1, segs_m, segs_u, segs_x = [], [], [], [], []
     events: list[Event] = []
     t_samples = [0.0]
