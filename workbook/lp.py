@@ -714,8 +714,11 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
             if root is None and slope is not None and misses.get(lo):
                 root = lo + misses[lo] / (slope * T)              # coarse slope, one fine point
             c = None if root is None else int(math.ceil(root - 1e-9))
-            if hi is None:
-                N, step = (max(lo + 1, c), "secant") if c is not None else (int(math.ceil(lo * 1.3)), "grow")
+            if hi is None:                                        # no feasible N yet
+                if c is not None and stalls < 3:
+                    N, step = max(lo + 1, c), "secant"
+                else:                                             # no model, or 3 secant steps fell short
+                    N, step = max(lo + 1, int(math.ceil(lo * 1.3))), "grow"
                 if N > N_max:
                     N, step = N_max, "grow"
             elif c is None or c > hi or stalls >= 2:               # no model, overshoot or creeping
@@ -731,7 +734,9 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
             if hi is None and N >= N_max:
                 raise ValueError(f"target x_f = {xf} rad not reachable within N_max = {N_max} samples "
                                  f"of T = {T} s (t_f = {N_max * T:.3g} s); LP status {cache[N].status}")
-        if step in ("secant", "check") and width is not None:
+        if width is None:                                         # unbounded: count secant steps
+            stalls = stalls + 1 if (step == "secant" and hi is None) else 0
+        elif step in ("secant", "check"):                         # bracketed: count non-halving steps
             stalls = stalls + 1 if 2 * (hi - lo) > width else 0
         elif step == "bisect":
             stalls = 0
