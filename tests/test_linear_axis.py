@@ -103,3 +103,11 @@ def test_scene_checks_its_input(p):
         linear_axis_scene(["not a result"])
     with pytest.raises(ValueError, match="gap_magnification"):
         linear_axis_scene([res], gap_magnification=0.5)
+
+
+def test_exercise_5_1_checker(p, capsys):
+    from workbook.exercises import check
+    best_run, best_res, _ = la.rank_runs(la.case_runs(p, -0.6, n=10, seed=0))["best"]
+    res, _ = la.controlled_run(dataclasses.replace(p, holdoff=0.0), best_run, -0.6)
+    assert res.n_impulses > best_res.n_impulses          # the rattle in the backlash fires extra impulses
+    assert check("5.1", res.n_impulses) and not check("5.1", res.n_impulses + 1) and not check("5.1", None)

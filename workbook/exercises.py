@@ -68,8 +68,24 @@ def _ex_4_2(answer) -> tuple[bool, str]:
                 "(eq. (17)); count the kicks until 0.3 m (1 - 2 beta/D)^n <= 1 mm")
 
 
+def _ex_5_1(answer) -> tuple[bool, str]:
+    """Impulses of the best run from -0.6 mm (notebook 05, seed 0) without the detector hold-off."""
+    import dataclasses
+
+    from . import linear_axis as la
+    p = la.load_linear_axis()
+    run = la.rank_runs(la.case_runs(p, -0.6, n=10, seed=0))["best"][0]
+    res, _ = la.controlled_run(dataclasses.replace(p, holdoff=0.0), run, -0.6)
+    try:
+        ok = int(answer) == res.n_impulses and float(answer) == int(answer)
+    except (TypeError, ValueError):
+        ok = False
+    return ok, ("take the best run of rank_runs(case_runs(p, -0.6, n=10, seed=0)) and simulate it with "
+                "controlled_run(dataclasses.replace(p, holdoff=0.0), run, -0.6); count res.n_impulses")
+
+
 #: Exercise id -> checker.
-EXERCISES = {"1.1": _ex_1_1, "3.1": _ex_3_1, "3.2": _ex_3_2, "4.2": _ex_4_2}
+EXERCISES = {"1.1": _ex_1_1, "3.1": _ex_3_1, "3.2": _ex_3_2, "4.2": _ex_4_2, "5.1": _ex_5_1}
 
 
 def check(exercise: str, answer) -> bool:
