@@ -6,7 +6,7 @@ from numbers import Real
 
 import numpy as np
 
-__all__ = ["check_positive", "check_range", "check_finite_array", "check_int"]
+__all__ = ["check_positive", "check_range", "check_finite_array", "check_int", "check_names"]
 
 
 def _as_real(value, name: str) -> float:
@@ -57,3 +57,12 @@ def check_finite_array(value, name: str, shape: tuple | None = None) -> np.ndarr
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite (no NaN or inf), got {arr}")
     return arr
+
+
+def check_names(values, known, name: str) -> list:
+    """Return ``values`` as a list if every entry is in ``known`` (keys such as clip or figure names)."""
+    values = list(values)
+    unknown = [v for v in values if v not in known]
+    if unknown:
+        raise ValueError(f"{name} must be one of {list(known)}, got unknown {unknown}")
+    return values

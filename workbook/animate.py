@@ -64,7 +64,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._checks import check_positive
+from ._checks import check_names, check_positive
 from .figures import COLORS
 
 __all__ = [
@@ -1006,10 +1006,7 @@ def export_clips(out, names=None, verbose: bool = True) -> list[Path]:
     -------
     list of Path
     """
-    names = list(CLIPS) if names is None else list(names)
-    unknown = [n for n in names if n not in CLIPS]
-    if unknown:
-        raise ValueError(f"names must be among {list(CLIPS)}, got unknown {unknown}")
+    names = list(CLIPS) if names is None else check_names(names, CLIPS, "names")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -22,6 +22,8 @@ from typing import Callable
 
 import matplotlib
 
+from .._checks import check_names
+
 __all__ = ["STYLE", "COLORS", "register", "registry", "new_figure", "export"]
 
 #: rcParams of every workbook figure (slide-friendly sizes, grid on).
@@ -78,15 +80,9 @@ def new_figure(nrows: int = 1, ncols: int = 1, ax=None, **kw):
 def export(out: str | Path, formats=("png",), keys=None, verbose: bool = True) -> list[Path]:
     """Write registered figures to ``out`` as ``<key>.<format>``; return the paths."""
     import matplotlib.pyplot as plt
-    allowed = {"png", "pdf", "svg"}
-    bad = set(formats) - allowed
-    if bad:
-        raise ValueError(f"format must be one of {sorted(allowed)}, got {sorted(bad)}")
+    formats = check_names(formats, ("png", "pdf", "svg"), "format")
     reg = registry()
-    keys = list(reg) if keys is None else list(keys)
-    unknown = [k for k in keys if k not in reg]
-    if unknown:
-        raise ValueError(f"unknown figure key(s) {unknown}; known: {list(reg)}")
+    keys = list(reg) if keys is None else check_names(keys, reg, "figure keys")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
