@@ -181,7 +181,8 @@ def test_no_dead_code(tmp_path):
     for nb in nb_dir.glob("*.ipynb"):
         cells = json.loads(nb.read_text(encoding="utf-8"))["cells"]
         code = "\n\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
-        code = "\n".join(ln for ln in code.splitlines() if not ln.lstrip().startswith(("%", "!")))
+        code = "\n".join(ln[:len(ln) - len(ln.lstrip())] + "pass" if ln.lstrip().startswith(("%", "!")) else ln
+                         for ln in code.splitlines())      # a magic becomes `pass` (it may be an if's body)
         (tmp_path / f"nb_{nb.stem}.py").write_text(code, encoding="utf-8")
     tests = PKG.parent / "tests"
     r = subprocess.run([sys.executable, "-m", "vulture", str(PKG), str(tests), str(tmp_path),

@@ -31,6 +31,7 @@ from pathlib import Path
 from ..core.errors import ParameterError, WorkbookError
 from ..core.files import atomic_write
 from .book_html import KERNEL_SETUP, html_exporter, install_mathjax, prepare_notebook
+from .hosting import CELL_TAG
 
 __all__ = ["NOTEBOOK_DIR", "Page", "NotebookTimeout", "notebook_title", "list_notebooks", "execute_notebooks",
            "build_book"]
@@ -146,6 +147,7 @@ async def _execute_one(path: Path, cell_timeout: int, notebook_timeout: float, s
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")        # cells without ids (nbformat normalises them)
             nb = nbformat.read(path, as_version=4)
+        nb.cells = [c for c in nb.cells if CELL_TAG not in c.metadata.get("tags", [])]  # Colab-only set-up
         nb.cells.insert(0, nbformat.v4.new_code_cell(KERNEL_SETUP))
         # Unix sockets, not TCP: a port picked for the kernel can be taken by another kernel first.
         with tempfile.TemporaryDirectory(prefix="workbook-book-") as sockets:

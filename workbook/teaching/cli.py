@@ -9,6 +9,7 @@ book        execute every notebook and build a static HTML site
 reproduce   every reproduced or added number next to the paper's (``--json FILE``)
 bench       print the performance table
 course      nbgrader source notebooks of the exercises (``--build``)
+hosting     the README's Binder/Colab links and the notebooks' Colab cell (``--check``)
 
 Every error of the package (:class:`~workbook.core.errors.WorkbookError`),
 an unwritable output, Ctrl-C and a closed pipe end in a one-line message on
@@ -131,6 +132,20 @@ def _cmd_course(args) -> int:
     for stem, problem in built["problems"].items():
         print(f"skipped {stem}: {problem}", file=sys.stderr)
     return 1 if built["problems"] else 0
+
+
+def _cmd_hosting(args) -> int:
+    from .hosting import apply
+    root = Path(args.root)
+    if not (root / "pyproject.toml").is_file() or not (root / "notebooks").is_dir():
+        raise ParameterError(f"--root {args.root!r} is not the workbook's repository (no pyproject.toml, notebooks/)")
+    changed = apply(root, check=args.check)
+    verb = "out of step" if args.check else "updated"
+    for path in changed:
+        print(f"{verb}: {path.relative_to(root)}")
+    if not changed:
+        print("README links and notebook set-up cells are in step with pyproject.toml")
+    return 1 if (args.check and changed) else 0
 
 
 def _cmd_reproduce(args) -> int:
@@ -266,6 +281,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--dir", default="", help="course root (default: the repository's course/)")
     c.add_argument("--only", default="", help="comma-separated notebook stems (default: all with exercises)")
     c.set_defaults(func=_cmd_course)
+    h = sub.add_parser("hosting", help="write the README's Binder/Colab links and the notebooks' Colab cell")
+    h.add_argument("--root", default=".", help="the repository folder (default: the current folder)")
+    h.add_argument("--check", action="store_true", help="only list what is out of step (exit 1 if anything is)")
+    h.set_defaults(func=_cmd_hosting)
     return p
 
 
