@@ -353,6 +353,11 @@ def _check_clips(page, name, n_expected) -> list[dict]:
     return shown
 
 
+def _wait_image_changes(page, css, before):
+    page.wait_for_function(f"(b) => {{ const i = {_PANEL}.node.querySelector('{css} img');"
+                           " return i && i.src !== b; }", arg=before, timeout=60_000)
+
+
 def _move_slider_and_wait(page, explorer, css, index, key, presses, before):
     """Move the ``index``-th slider with the keyboard; wait until the image changes."""
     handle = explorer.locator(".widget-slider .noUi-handle").nth(index)
@@ -360,8 +365,42 @@ def _move_slider_and_wait(page, explorer, css, index, key, presses, before):
     handle.focus()
     for _ in range(presses):
         page.keyboard.press(key)
-    page.wait_for_function(f"(b) => {{ const i = {_PANEL}.node.querySelector('{css} img');"
-                           " return i && i.src !== b; }", arg=before, timeout=60_000)
+    _wait_image_changes(page, css, before)
+
+
+def _tab_until_focused(page, target, max_presses=4) -> int:
+    """Press Tab until ``target`` has the keyboard focus; the number of presses it took."""
+    for n in range(1, max_presses + 1):
+        page.keyboard.press("Tab")
+        if page.evaluate("(t) => t === document.activeElement || t.contains(document.activeElement)",
+                         target.element_handle()):
+            return n
+    raise AssertionError(f"{max_presses} Tab presses did not reach {target}")
+
+
+def _keyboard_only(page, explorer, css, button_text):
+    """Operate the explorer without the mouse: Tab to the next slider, arrows, Space on a toggle.
+
+    From the first slider's handle (focused by the move before), Tab reaches the
+    second slider's handle (past the first's readout), ArrowRight moves it and
+    the image follows; a toggle button focused and pressed with Space becomes
+    the active option and the image follows again.
+    """
+    readouts = explorer.locator(".widget-readout")
+    second = readouts.nth(1).inner_text()
+    before = explorer.locator("img").get_attribute("src")
+    presses = _tab_until_focused(page, explorer.locator(".widget-slider .noUi-handle").nth(1))
+    for _ in range(3):
+        page.keyboard.press("ArrowRight")
+    _wait_image_changes(page, css, before)
+    assert readouts.nth(1).inner_text() != second, "ArrowRight did not move the focused slider"
+    button = explorer.locator(".widget-toggle-button", has_text=button_text)
+    before = explorer.locator("img").get_attribute("src")
+    button.focus()
+    page.keyboard.press("Space")
+    _wait_image_changes(page, css, before)
+    assert "mod-active" in (button.get_attribute("class") or ""), f"Space did not select {button_text!r}"
+    print(f"\n{css}: keyboard only: Tab x{presses} to the next slider, arrows, Space on {button_text!r}")
 
 
 def _explorer_reacts_12(page, shots):
@@ -374,6 +413,7 @@ def _explorer_reacts_12(page, shots):
         explorer.screenshot(path=str(shots / "explorer_partI.png"))
     _move_slider_and_wait(page, explorer, ".workbook-explorer-partI", 0, "ArrowLeft", 5, before)
     assert "0.85" in explorer.locator(".widget-readout").first.inner_text()  # alpha 0.90 -> 0.85
+    _keyboard_only(page, explorer, ".workbook-explorer-partI", "sampled")
 
 
 def _explorer_reacts_13(page, shots):
@@ -392,6 +432,7 @@ def _explorer_reacts_13(page, shots):
                            ".innerText.includes('residual vibration')", timeout=30_000)
     if shots:
         explorer.screenshot(path=str(shots / "explorer_partII.png"))
+    _keyboard_only(page, explorer, ".workbook-explorer-partII", "robust")
 
 
 _REACTS = {"12_explorer_partI": _explorer_reacts_12, "13_explorer_partII": _explorer_reacts_13}

@@ -1,14 +1,16 @@
 """Every sub-command is listed; every package error becomes one line on stderr and a non-zero exit."""
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
 from workbook.teaching.cli import build_parser, main
 
-COMMANDS = ("figures", "animations", "lp", "book", "reproduce", "course", "bench")
+COMMANDS = ("figures", "animations", "lp", "book", "reproduce", "course", "bench", "hosting")
 
 
 def test_help_lists_every_subcommand_with_one_line():
@@ -59,3 +61,32 @@ def test_bad_argument_types_exit_2(capsys):
         main(["lp", "--T", "-1", "--out", "x.csv"])
     assert exc.value.code == 2
     assert "must be a finite number > 0" in capsys.readouterr().err
+
+
+def test_closed_pipe_is_one_line_without_traceback():
+    """``python -m workbook figures --list | head -0``: the reader is gone before the first write."""
+    proc = subprocess.Popen([sys.executable, "-m", "workbook", "figures", "--list"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()                       # the reader closes at once, before any output
+    err = proc.stderr.read().decode()
+    rc = proc.wait(timeout=120)
+    assert rc == 1, (rc, err)
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+
+
+def test_ctrl_c_during_a_search_exits_130_with_one_line(tmp_path):
+    """SIGINT while the minimum-time search runs: exit 130, "interrupted", no traceback, no file."""
+    out = tmp_path / "profile.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "workbook", "lp", "--T", "0.0001", "--out", str(out),
+                             "--verbose"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    line = ""
+    while "N =" not in line and time.monotonic() < deadline:  # --verbose: a line per LP solved
+        line = proc.stderr.readline()
+        if not line and proc.poll() is not None:
+            break
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (proc.returncode, line, err)
+    assert err.strip().splitlines()[-1] == "interrupted" and "Traceback" not in err, err
+    assert not out.exists() and not list(tmp_path.iterdir())      # no file, no temporary file left

@@ -27,6 +27,23 @@ def test_partI_blitted_image_matches_a_fresh_draw():
     assert not np.array_equal(_pixels(ex), _pixels(fresh))       # a change does show
 
 
+def test_partI_reused_backgrounds_match_drawing_anew():
+    """Moving a slider back pastes the background kept for those limits: the image
+    is the same as that of an explorer that keeps none and draws every time."""
+    ex, ref = PartIExplorer(), PartIExplorer()
+    ref.BACKGROUNDS_KEPT = 0
+    path = [dict(beta=70.0), dict(beta=20.0), dict(beta=70.0), dict(beta=20.0),  # every panel rescaled
+            dict(D=(15.0, 40.0)), dict(beta=70.0)]                              # another region
+    for change in path:
+        ex.set(**change)
+        ref.set(**change)
+        assert np.array_equal(_pixels(ex), _pixels(ref)), change
+    assert len(ex._base_cache) < len(path) and not ref._base_cache   # some moves were pastes
+    for x in np.linspace(-0.95, 0.95, 12):               # many limit settings: only the newest kept
+        ex.set(x=float(round(x, 2)))
+    assert len(ex._base_cache) == PartIExplorer.BACKGROUNDS_KEPT
+
+
 def test_partI_impulse_count_follows_the_simulation():
     ex = PartIExplorer(alpha=0.6)
     n = ex.result.n_events

@@ -74,7 +74,10 @@ def _explorer_rows(repeat: int):
     Each slider is moved back and forth ``repeat`` times; the row gives the
     median and the worst. Some moves need new axis limits or a new design
     region, so those panels are redrawn; the others only blit the moving
-    artists.
+    artists. A rescaling move is measured twice: as a user moving back and
+    forth gets it (the backgrounds of limits seen before are pasted) and
+    drawn anew every time (an explorer that keeps no backgrounds: the cost
+    of limits never seen).
     """
     from ..viz import PartIExplorer
     ex = PartIExplorer()
@@ -84,12 +87,18 @@ def _explorer_rows(repeat: int):
              ("D", ((15.0, 40.0), (20.0, 35.0)), "design region redrawn"),
              ("beta", (70.0, 20.0), "diverging design: every panel rescaled"),
              ("v", (-25.0, 20.0), "three trajectory panels rescaled")]
+    anew = PartIExplorer()
+    anew.BACKGROUNDS_KEPT = 0         # every rescaling move draws its panels, as on a first visit
     for name, values, note in cases:
-        ex.set(**{name: values[-1]})
-        times = [ex.set(**{name: v}) for _ in range(repeat) for v in values]
-        rows.append((f"Explorer  Part I redraw, slider {name} {values[0]}<->{values[-1]}",
-                     float(np.median(times)), 0.100,
-                     f"median of {len(times)}, worst {max(times) * 1e3:.0f} ms; {note}"))
+        runs = [(ex, "", "; moved back: kept backgrounds pasted" if "rescaled" in note else "")]
+        if "rescaled" in note:
+            runs.append((anew, ", drawn anew", "; no kept backgrounds (a first visit)"))
+        for explorer, how, detail in runs:
+            explorer.set(**{name: values[-1]})
+            times = [explorer.set(**{name: v}) for _ in range(repeat) for v in values]
+            rows.append((f"Explorer  Part I redraw, slider {name} {values[0]}<->{values[-1]}{how}",
+                         float(np.median(times)), 0.100,
+                         f"median of {len(times)}, worst {max(times) * 1e3:.0f} ms; {note}{detail}"))
     ex.set(kind="sampled")
     times = [ex.set(alpha=a) for a in (0.6, 0.9) * repeat]
     rows.append(("Explorer  Part I redraw, slider alpha (sampled 10 kHz)", float(np.median(times)), 0.100,

@@ -14,7 +14,9 @@ pastes the cached background (axes, ticks, labels, design region) and draws
 only them, then encodes the PNG of an ``ipywidgets.Image`` (blitting). The
 background is redrawn only when the axis limits must change (they snap to
 round values and stay while the data fit and fill a third of them) or the
-damping range changes (the design region). ``last_redraw_s`` holds the time
+damping range changes (the design region); the backgrounds of the last
+:attr:`PartIExplorer.BACKGROUNDS_KEPT` limit settings are kept, so a slider
+moved back to where it was pastes them instead of drawing. ``last_redraw_s`` holds the time
 of the last update; ``python -m workbook bench`` reports it. Displayed in a
 notebook, ``explorer.figure`` is a PNG image, moving artists included.
 
@@ -24,6 +26,7 @@ are :func:`workbook.partI.simulate_ideal` (exact) or
 """
 from __future__ import annotations
 
+import collections
 import math
 import time
 
@@ -81,7 +84,13 @@ class PartIExplorer:
         The last simulation.
     last_redraw_s : float
         Wall-clock time (s) of the last :meth:`update` (simulate + draw + PNG).
+    BACKGROUNDS_KEPT : int
+        How many rendered backgrounds (one per setting of the axis limits) are
+        kept for reuse, oldest dropped first (each is one RGBA copy of the
+        figure, about 1.7 MB).
     """
+
+    BACKGROUNDS_KEPT = 8
 
     def __init__(self, alpha: float = 0.9, beta: float = 20.0, D_range=(20.0, 35.0),
                  x0=(-0.3, 20.0), v_stop: float = 0.05, x_deadband: float = 1e-4,
@@ -177,6 +186,7 @@ class PartIExplorer:
         self.figure, self._axes = fig, dict(phase=ax_ph, region=ax_reg, x=ax_x, v=ax_v)
         self._region_key, self._limits, self._bg, self._bg_base, self._cells = None, None, None, None, {}
         self._region_artists, self._region_patch = [], None
+        self._base_cache = collections.OrderedDict()   # (limits, region top) -> background pixels
 
     def _update_region(self) -> tuple[bool, bool]:
         """Redo the design-region content if needed: ``(changed, axes must be redrawn)``.
@@ -235,13 +245,22 @@ class PartIExplorer:
         cleared and the axes drawn again), the rest comes from the cache.
         """
         canvas = self.figure.canvas
+        key = (self._limits, self._region_key[2])   # all the static pixels depend on
         if self._bg_base is None:
             freeze_layout(self.figure, self._axes.values())
             self._cells = panel_cells(self.figure, self._axes, [("phase", "region"), ("x", "v")])
+            self._bg_base = canvas.copy_from_bbox(self.figure.bbox)
+        elif key in self._base_cache:       # limits seen before (a slider moved back): paste them
+            self._base_cache.move_to_end(key)
+            self._bg_base = self._base_cache[key]
+            canvas.restore_region(self._bg_base)
         else:
             canvas.restore_region(self._bg_base)
             redraw_cells(self.figure, self._cells, self._axes, names)
-        self._bg_base = canvas.copy_from_bbox(self.figure.bbox)
+            self._bg_base = canvas.copy_from_bbox(self.figure.bbox)
+        self._base_cache[key] = self._bg_base
+        while len(self._base_cache) > self.BACKGROUNDS_KEPT:
+            self._base_cache.popitem(last=False)
         if "region" in names or self._region_patch is None:
             self._compose_region()
         else:                          # the region cell is unchanged: paste its cached pixels
