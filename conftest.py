@@ -1,12 +1,20 @@
-"""Suite-wide check: the test run must not leave processes behind.
+"""Suite-wide checks: no process left behind; every nbval cell shows what a student must see.
 
 At the end of the session every process started by this pytest process (its
 descendants: kernels of nbval, meshcat servers, JupyterLab, browsers) must be
 gone. Leftovers are listed and the session fails.
 """
 import os
+import sys
 import time
 from pathlib import Path
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")     # this process only: the notebooks' kernels keep the inline backend
+sys.path.insert(0, str(Path(__file__).resolve().parent / "tests"))
+from notebook_checks import EXPECTED_CLIPS, check_cell  # noqa: E402
 
 
 def _children(pid: int) -> list[tuple[int, str]]:
@@ -45,3 +53,30 @@ def pytest_sessionfinish(session, exitstatus):
         for pid, cmd in left:
             print(f"  {pid}: {cmd[:160]}")
         session.exitstatus = 1
+
+
+# -- nbval, as a student sees the notebooks -------------------------------------------------
+# nbval runs each notebook in a fresh kernel with matplotlib's inline backend (the test
+# command sets no MPLBACKEND), as JupyterLab does. After each cell, notebook_checks.check_cell
+# looks at what nbval received: a drawing cell must show a PNG (cells that show a widget
+# excepted: the widget's images travel over comms, which nbval does not record; the browser
+# test counts them), no figure may show as text, no traceback on stderr. After a notebook's
+# last cell its number of 3-D clips must be notebook_checks.EXPECTED_CLIPS's.
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item):
+    result = yield
+    outputs = getattr(item, "test_outputs", None)
+    if outputs is None or not hasattr(item, "cell"):      # not an nbval cell
+        return result
+    rep = check_cell(item.cell.source, outputs)
+    notebook = item.parent
+    notebook.workbook_clips = getattr(notebook, "workbook_clips", 0) + rep["clips"]
+    assert not rep["problems"], f"cell {item.cell_num}: " + "; ".join(rep["problems"])
+    code_cells = sum(c.cell_type == "code" for c in notebook.nb.cells)
+    if item.cell_num == code_cells - 1:
+        stem = Path(str(notebook.fspath)).stem
+        want = EXPECTED_CLIPS.get(stem, 0)
+        assert notebook.workbook_clips == want, f"{stem} shows {notebook.workbook_clips} 3-D clips, expected {want}"
+    return result

@@ -181,7 +181,7 @@ def main(argv: list[str]) -> int:
         return run_lab(rest, env)
     if cmd == "figures":
         return _run([PY, "-m", "workbook", "figures", "--out", "figures", *rest], env=env)
-    env["MPLBACKEND"] = "Agg"
+    env.pop("MPLBACKEND", None)     # the notebooks' kernels use the inline backend, as in JupyterLab
     env.setdefault("WORKBOOK_ANIMATION_MODE", "static")
     rc = _run([PY, "-m", "pytest", "tests", "notebooks", "--nbval-lax", "--nbval-current-env",
                "-p", "no:cacheprovider", *rest], env=env)

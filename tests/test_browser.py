@@ -4,11 +4,14 @@ Each notebook is opened in JupyterLab (headless Chromium driven by
 Playwright), "Run All" is executed and, once every cell has run and the
 kernel is idle, the page is checked for what a student sees:
 
-* no error output in any cell, no figure shown as text, no broken widget;
+* every cell passes :func:`notebook_checks.check_cell` on JupyterLab's own
+  outputs, with the images rendered in the cell's DOM: no error, no
+  traceback on stderr, no figure shown as text, an image in every cell that
+  draws (widget images included), no broken widget;
 * at least as many rendered images as the notebook draws
-  (:func:`test_notebook_render.expected_images`: PNG outputs and the images
+  (:func:`notebook_checks.expected_images`: PNG outputs and the images
   of the explorers and of ``interact``);
-* every 3-D clip (:data:`test_notebook_render.EXPECTED_CLIPS`) loaded, its
+* every 3-D clip (:data:`notebook_checks.EXPECTED_CLIPS`) loaded, its
   WebGL canvas drawn and not blank;
 * every slider readout fits its box (no "20.00 – 35." cut off).
 
@@ -42,7 +45,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_notebook_render import EXPECTED_CLIPS, NOTEBOOKS, expected_images  # noqa: E402
+from notebook_checks import EXPECTED_CLIPS, NOTEBOOKS, check_cell, expected_images  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
@@ -291,6 +294,35 @@ def _images(page) -> int:
     return page.evaluate(_IMAGES_JS)
 
 
+# Each code cell as JupyterLab holds it: source, outputs (nbformat JSON), images rendered in its DOM.
+_CELLS_JS = f"""() => {_PANEL}.content.widgets.filter(c => c.model.type === 'code').map(c => ({{
+  source: c.model.sharedModel.getSource(),
+  outputs: c.model.outputs.toJSON(),
+  images: Array.from(c.node.querySelectorAll('.jp-OutputArea-output img'))
+    .filter(i => i.complete && i.naturalWidth > 0).length,
+}}))"""
+
+
+def _check_cells(page, name) -> dict:
+    """:func:`check_cell` on every code cell as JupyterLab shows it; the totals."""
+    problems, images, clips = [], 0, 0
+    for i, cell in enumerate(page.evaluate(_CELLS_JS)):
+        rep = check_cell(cell["source"], cell["outputs"], dom_images=cell["images"])
+        problems += [f"code cell {i}: {p}" for p in rep["problems"]]
+        images, clips = images + rep["images"], clips + rep["clips"]
+    assert not problems, f"{name}:\n  " + "\n  ".join(problems)
+    return {"images": images, "clips": clips}
+
+
+def _slider_range(page, description) -> tuple:
+    """``(min, max)`` of the slider labelled ``description`` in the notebook under test."""
+    return tuple(page.evaluate(f"""(d) => {{
+      const s = Array.from({_PANEL}.node.querySelectorAll('.widget-slider'))
+        .find(e => e.querySelector('.widget-label').textContent.trim() === d);
+      const r = s.querySelector('.noUi-target').noUiSlider.options.range;
+      return [r.min, r.max]; }}""", description))
+
+
 _CLIPS_CSS = ".jp-OutputArea-output .workbook-meshcat iframe"
 
 
@@ -454,8 +486,14 @@ def test_notebook_runs_in_jupyterlab(page, path):
         except Exception:
             pass   # reported just below, with the count
         n = _images(page)
+        cells = _check_cells(page, name)
         print(f"\n{name}: {n} images rendered in JupyterLab, {time.perf_counter() - t0:.1f} s")
         assert n >= want, f"{name}: {n} images rendered, expected at least {want}"
+        assert cells["clips"] == EXPECTED_CLIPS.get(name, 0), f"{name}: {cells['clips']} clips shown"
+        if name.startswith("01_"):
+            # exercise 1.1 (free motion from (-0.3 m, 20 m/s) stops at 0): its answer lies on the slider
+            lo, hi = _slider_range(page, "D (1/s)")
+            assert lo <= 20.0 / 0.3 <= hi, f"the answer of exercise 1.1 is off the D slider [{lo}, {hi}]"
         _assert_page_fine(page)
         _assert_readouts_fit(page)
         shown = _check_clips(page, name, EXPECTED_CLIPS.get(name, 0))
