@@ -40,6 +40,28 @@ def _children(pid: int) -> list[tuple[int, str]]:
     return out
 
 
+#: Test groups of the time summary: file name prefix -> group (the first match counts).
+_GROUPS = (("notebooks/", "notebooks under nbval"), ("tests/test_browser", "browser (JupyterLab, Chromium)"),
+           ("tests/test_book", "book (offline site)"), ("tests/test_nbgrader", "nbgrader course kit"),
+           ("tests/test_hub", "JupyterHub, 3 users"), ("tests/test_wheel", "wheel install"),
+           ("tests/test_properties", "property-based"), ("tests/", "unit and integration"))
+_GROUP_TIMES: dict = {}
+
+
+def pytest_runtest_logreport(report):
+    group = next(g for prefix, g in _GROUPS if report.nodeid.startswith(prefix) or prefix == "tests/")
+    _GROUP_TIMES[group] = _GROUP_TIMES.get(group, 0.0) + report.duration   # setup + call + teardown
+
+
+def pytest_terminal_summary(terminalreporter):
+    """How long each group of tests took (wall time of its setup, calls and teardowns)."""
+    tr = terminalreporter
+    tr.section("time per test group")
+    for group, seconds in sorted(_GROUP_TIMES.items(), key=lambda kv: -kv[1]):
+        tr.write_line(f"{seconds:7.1f} s  {group}")
+    tr.write_line(f"{sum(_GROUP_TIMES.values()):7.1f} s  in all")
+
+
 def pytest_sessionfinish(session, exitstatus):
     if not Path("/proc/self").exists():
         return
