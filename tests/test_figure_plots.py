@@ -52,3 +52,16 @@ def test_registered_figures_return_plots():
 def test_plot_helpers_take_ax(name):
     params = inspect.signature(getattr(plots_partI, name)).parameters
     assert "ax" in params or "axes" in params
+
+
+def test_multi_panel_figures_draw_into_given_axes_and_refuse_a_wrong_count():
+    from workbook.core.errors import ParameterError
+    from workbook.viz.style import new_figure
+    res = simulate_ideal(DampedMass(10.0), ImpulseLaw(0.7, 20.0), [-0.3, 2.0], 1.0)
+    fig, axes = plt.subplots(2, 1)
+    plot = plots_partI.plot_time_response(res, axes=axes)
+    assert plot.figure is fig and all(a.lines for a in axes)
+    assert new_figure(2, 1, ax=tuple(axes)) == (fig, tuple(axes))
+    with pytest.raises(ParameterError, match="axes must be 2 axes for this figure, got 1"):
+        new_figure(2, 1, ax=[axes[0]])
+    plt.close(fig)

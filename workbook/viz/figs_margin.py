@@ -33,10 +33,7 @@ def plot_braking(results: dict, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    if axes is None:
-        fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0))
-    else:
-        fig = axes[0].figure
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0), ax=axes)
     for (label, r), col in zip(results.items(), _LINE_COLORS):
         axes[0].step(r.t, r.u * 1e3, where="post", color=col, label=f"{label}: t_min = {r.t_min:.3f} s")
         axes[1].plot(r.T * np.arange(r.N + 1), r.x[2], color=col, label=label)
@@ -98,10 +95,7 @@ def plot_margin_study(studies: dict, rel_fc: float = 0.01, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    if axes is None:
-        fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.6))
-    else:
-        fig = axes[0].figure
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.6), ax=axes)
     for (label, rows), col in zip(studies.items(), _LINE_COLORS):
         eps = [r.eps for r in rows]
         axes[0].semilogx(eps, [r.t_min for r in rows], "o-", color=col, label=label)

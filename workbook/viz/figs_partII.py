@@ -72,7 +72,7 @@ def plot_stickslip(sim, axes=None, title="Exact stick-slip simulation (virtual t
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
         The figure of ``axes[0]``.
     """
-    fig, axes = new_figure(3, 1, ax=axes, sharex=True, figsize=(6.4, 6.0)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(3, 1, ax=axes, sharex=True, figsize=(6.4, 6.0))
     t, x = sim.dense(n=3000)
     axes[0].plot(t, x[0], color=COLORS["main"], label="theta1")
     axes[0].plot(t, x[1], color=COLORS["second"], label="theta2")
@@ -145,7 +145,7 @@ def plot_profiles(results, ax=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, ax = new_figure(ax=ax, figsize=(6.4, 5.0)) if ax is None else (ax.figure, ax)
+    fig, ax = new_figure(ax=ax, figsize=(6.4, 5.0))
     colors = [COLORS["main"], COLORS["second"], COLORS["third"], COLORS["muted"], COLORS["impulse_ii"]]
     for i, r in enumerate(results):
         off = 5.0 * i

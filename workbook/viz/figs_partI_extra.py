@@ -49,7 +49,7 @@ def plot_pulse_study(rows, alpha: float, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(1, 2, figsize=(10, 4)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
     for (D, rs), c in zip(_by(rows, "D").items(), _CYCLE):
         w = np.array([r["width (s)"] for r in rs]) * 1e3
         err = lambda k: np.array([r[k] for r in rs]) - (1 - 2 * alpha)  # noqa: E731
@@ -127,7 +127,7 @@ def plot_sampling_sweep(rows, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(1, 2, figsize=(10, 4)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
     for (a, rs), c in zip(_by(rows, "alpha").items(), _CYCLE):
         f = [r["rate (Hz)"] for r in rs]
         axes[0].plot(f, [r["control (i)"] for r in rs], "o-", color=c, label=f"α = {a:g}: control (i), simulated")
@@ -200,7 +200,7 @@ def plot_noise_sweep(rows, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(1, 2, figsize=(10, 4)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
     for (name, rs), c in zip(_by(rows, "remedy").items(), _CYCLE):
         s = np.array([r["sigma_x (m)"] for r in rs])
         s = np.where(s > 0, s, 1e-9)

@@ -42,7 +42,7 @@ def plot_frf(experiments, dt: float, paper=(22.15, 2.077e4), axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(3, 1, sharex=True, figsize=(7, 7)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(3, 1, sharex=True, figsize=(7, 7), ax=axes)
     for (label, (f, H, coh, fit)), c in zip(experiments.items(), _CYCLE):
         sel = (f >= fit.band[0]) & (f <= fit.band[1])
         axes[0].loglog(f[sel], np.abs(H[sel]), ".", color=c, ms=2, alpha=0.6)

@@ -40,7 +40,7 @@ def plot_extreme_runs(ex, design, axes=None, fig_no=""):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.6)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.6), ax=axes)
     rank = ex.ranking(design)
     for which, i in rank.items():
         r = ex.runs[design][i]
@@ -91,7 +91,7 @@ def plot_boxplots(ex, design, axes=None, every=0.05, fig_no="", inset_until=0.2)
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 6.0)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 6.0), ax=axes)
     t, X = ex.states(design)
     for j, ax in enumerate(axes):
         _boxes(ax, t, X[:, j], every, 0.6 * every)
@@ -223,7 +223,7 @@ def plot_corrected_run(run, x_f, axes=None, title=""):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0)) if axes is None else (axes[0].figure, axes)
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0), ax=axes)
     axes[0].plot(run.t, run.x[0], color=COLORS["main"], label="theta1")
     axes[0].plot(run.t, run.x[1], color=COLORS["second"], lw=1.0, label="theta2")
     axes[0].axhline(x_f, color=COLORS["muted"], ls=":", lw=0.8)
@@ -293,7 +293,7 @@ def plot_mip(sol, sim, analytic, ax=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0)) if ax is None else (ax[0].figure, ax)
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0), ax=ax)
     t = sol.h * np.arange(sol.N + 1)
     axes[0].plot(t, sol.q, "o", ms=3, color=COLORS["main"], label="MILP samples q")
     axes[0].plot(t, sol.v, "s", ms=3, color=COLORS["second"], label="MILP samples v")

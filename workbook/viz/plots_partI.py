@@ -84,9 +84,7 @@ def plot_time_response(result, axes=None, label=None, color=None, **kw):
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
         The figure of ``axes[0]``.
     """
-    if axes is None:
-        fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 4.8))
-    fig = axes[0].figure
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 4.8), ax=axes)
     t, x = result.dense(4000)
     axes[0].plot(t, x[0], color=color or COLORS["main"], label=label, **kw)
     axes[1].plot(t, x[1], color=color or COLORS["main"], label=label, **kw)

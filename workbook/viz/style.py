@@ -112,8 +112,9 @@ def new_figure(nrows: int = 1, ncols: int = 1, ax=None, **kw):
     ----------
     nrows, ncols : int
         Grid of sub-plots.
-    ax : matplotlib.axes.Axes, optional
-        Draw into this axes instead: its figure is returned with it.
+    ax : matplotlib.axes.Axes or sequence of Axes, optional
+        Draw into these axes instead (a sequence of ``nrows * ncols`` axes
+        when the figure has several panels): their figure is returned with them.
     **kw
         Passed to :func:`matplotlib.pyplot.subplots`.
 
@@ -121,10 +122,21 @@ def new_figure(nrows: int = 1, ncols: int = 1, ax=None, **kw):
     -------
     fig : matplotlib.figure.Figure
     axes : matplotlib.axes.Axes or ndarray of Axes
+        ``ax`` itself when given.
+
+    Raises
+    ------
+    ParameterError
+        If ``ax`` is a sequence of another length than ``nrows * ncols``.
     """
     import matplotlib.pyplot as plt
     if ax is not None:
-        return ax.figure, ax
+        if nrows * ncols == 1:
+            return ax.figure, ax
+        panels = list(ax)
+        if len(panels) != nrows * ncols:
+            raise ParameterError(f"axes must be {nrows * ncols} axes for this figure, got {len(panels)}")
+        return panels[0].figure, ax
     # Resolve the backend outside the style context: IPython's inline backend switches
     # interactive mode on when it loads; loaded inside the rc_context, that switch is undone
     # on exit and every later figure of the notebook stays hidden.
