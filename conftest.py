@@ -2,7 +2,8 @@
 
 At the end of the session every process started by this pytest process (its
 descendants: kernels of nbval, meshcat servers, JupyterLab, browsers) must be
-gone. Leftovers are listed and the session fails.
+gone. Leftovers are listed and the session fails. With pytest-xdist each
+worker checks the processes it started.
 """
 import os
 import sys
@@ -56,14 +57,20 @@ def pytest_runtest_logreport(report):
 def pytest_terminal_summary(terminalreporter):
     """How long each group of tests took (wall time of its setup, calls and teardowns)."""
     tr = terminalreporter
-    tr.section("time per test group")
+    workers = getattr(tr.config.option, "numprocesses", None) or 0
+    tr.section("time per test group" + (f" (summed over {workers} workers running at once)" if workers else ""))
     for group, seconds in sorted(_GROUP_TIMES.items(), key=lambda kv: -kv[1]):
         tr.write_line(f"{seconds:7.1f} s  {group}")
     tr.write_line(f"{sum(_GROUP_TIMES.values()):7.1f} s  in all")
 
 
+def _xdist_controller(config) -> bool:
+    """Whether this process only hands tests to pytest-xdist workers (each checks its own processes)."""
+    return getattr(config.option, "numprocesses", None) not in (None, 0) and not hasattr(config, "workerinput")
+
+
 def pytest_sessionfinish(session, exitstatus):
-    if not Path("/proc/self").exists():
+    if not Path("/proc/self").exists() or _xdist_controller(session.config):
         return
     deadline = time.time() + 10  # kernels need a moment to exit after shutdown
     left = _children(os.getpid())

@@ -183,8 +183,11 @@ def main(argv: list[str]) -> int:
         return _run([PY, "-m", "workbook", "figures", "--out", "figures", *rest], env=env)
     env.pop("MPLBACKEND", None)     # the notebooks' kernels use the inline backend, as in JupyterLab
     env.setdefault("WORKBOOK_ANIMATION_MODE", "static")
+    # Two worker processes (pytest-xdist), each test file on one of them (a notebook's cells share a
+    # kernel; a browser file shares one JupyterLab). `python3 dev.py test -n 0` runs in one process.
+    workers = ["-n", "2", "--dist", "loadfile"] if (os.cpu_count() or 1) >= 2 else []
     rc = _run([PY, "-m", "pytest", "tests", "notebooks", "--nbval-lax", "--nbval-current-env",
-               "-p", "no:cacheprovider", *rest], env=env)
+               "-p", "no:cacheprovider", *workers, *rest], env=env)
     if rc == 5:
         print("pytest collected no tests: treating this as a failure")
         return 1

@@ -82,6 +82,13 @@ def draws(source) -> bool:
     return any(_DRAWS.search(ln) for ln in lines)
 
 
+def _quiet(source: str) -> bool:
+    """Whether the cell ends with ``;`` (IPython then shows no result of its last line)."""
+    lines = [ln.split("#", 1)[0].rstrip() for ln in source.splitlines()]
+    lines = [ln for ln in lines if ln]
+    return bool(lines) and lines[-1].endswith(";")
+
+
 def is_png(b64) -> bool:
     """Whether a base64 string (or list of lines) decodes to a PNG file."""
     try:
@@ -115,6 +122,8 @@ def check_cell(source, outputs, dom_images=None) -> dict:
     problems, pngs, clips, widgets = [], 0, 0, 0
     for out in outputs:
         kind = out.get("output_type")
+        if kind == "execute_result" and _quiet(src):
+            continue    # IPython hides it in JupyterLab; nbval's kernel, without history, shows it
         if kind == "error":
             if "NBVAL_RAISES_EXCEPTION" not in src:
                 problems.append(f"{out.get('ename')}: {out.get('evalue')}")

@@ -78,7 +78,9 @@ def test_ctrl_c_during_a_search_exits_130_with_one_line(tmp_path):
     """SIGINT while the minimum-time search runs: exit 130, "interrupted", no traceback, no file."""
     out = tmp_path / "profile.csv"
     proc = subprocess.Popen([sys.executable, "-m", "workbook", "lp", "--T", "0.0001", "--out", str(out),
-                             "--verbose"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "--verbose"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            # as from a shell: a test runner's worker may ignore SIGINT, and children inherit that
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     line = ""
     while "N =" not in line and time.monotonic() < deadline:  # --verbose: a line per LP solved

@@ -82,6 +82,13 @@ def test_widget_cells_need_their_images_in_the_browser_only():
     assert "draws but shows no image" in check_cell("explorer", widget, dom_images=0)["problems"][0]
 
 
+def test_a_trailing_semicolon_hides_the_last_result():
+    legend = [{"output_type": "execute_result", "data": {"text/plain": "<matplotlib.legend.Legend at 0x7f>"},
+               "metadata": {}, "execution_count": 3}, _display({"image/png": _png()})]
+    assert check_cell("ax.plot([0, 1])\nax.legend();", legend)["problems"] == []
+    assert "a figure shown as text" in check_cell("ax.plot([0, 1])\nax.legend()", legend)["problems"][0]
+
+
 def test_expected_errors_and_clips_are_counted():
     err = [{"output_type": "error", "ename": "ParameterError", "evalue": "x", "traceback": []}]
     assert check_cell("# NBVAL_RAISES_EXCEPTION\nf(-1)", err)["problems"] == []

@@ -7,6 +7,7 @@ the package when called, hints that point to a notebook and an equation or cell.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -65,10 +66,29 @@ def _ex_4_3(answer) -> Verdict:
 
 
 # ---------------------------------------------------------------- notebook 05: linear axis
-def _best_run():
+@functools.lru_cache(maxsize=1)     # the references below are computed once per kernel: a
+def _best_run():                     # student's second check (and every test) answers at once
     from ..partI import case_runs, load_linear_axis, rank_runs
     p = load_linear_axis()
     return p, rank_runs(case_runs(p, -0.6, n=10, seed=0))["best"][0]
+
+
+@functools.lru_cache(maxsize=1)
+def _ref_5_1() -> int:
+    """Impulses of the best run from -0.6 mm without the hold-off (reference of 5.1)."""
+    from ..partI import controlled_run
+    p, run = _best_run()
+    return controlled_run(dataclasses.replace(p, holdoff=0.0), run, -0.6)[0].n_events
+
+
+@functools.lru_cache(maxsize=1)
+def _ref_5_4() -> int:
+    """Samples of the first pulse train of the best run from -0.6 mm (reference of 5.4)."""
+    from ..partI import controlled_run
+    p, run = _best_run()
+    _, ctrl = controlled_run(p, run, -0.6)
+    t = [ti for ti, _ in ctrl.pulses]
+    return next((k for k in range(1, len(t)) if t[k] - t[k - 1] > 1.5 * p.dt), len(t))
 
 
 @exercise("5.1", _NB[5], "predict", variable="answer_5_1", points=2, solution=(
@@ -79,10 +99,7 @@ def _best_run():
     "answer_5_1 = la.controlled_run(dataclasses.replace(p, holdoff=0.0), run, -0.6)[0].n_events"))
 def _ex_5_1(answer) -> Verdict:
     """Impulses of the best run from -0.6 mm (notebook 05, seed 0) without the detector hold-off."""
-    from ..partI import controlled_run
-    p, run = _best_run()
-    ref = controlled_run(dataclasses.replace(p, holdoff=0.0), run, -0.6)[0].n_events
-    return grade_int("5.1", answer, ref, "notebook 05, section 3: the ranked runs from the first start "
+    return grade_int("5.1", answer, _ref_5_1(), "notebook 05, section 3: the ranked runs from the first start "
                      "position hold the best run; simulate it again with only the hold-off changed and count "
                      "the impulses as the cell after section 3 does")
 
@@ -123,12 +140,7 @@ def _ex_5_3(answer) -> Verdict:
     "answer_5_4 = next((k for k in range(1, len(t)) if t[k] - t[k - 1] > 1.5 * p.dt), len(t))"))
 def _ex_5_4(answer) -> Verdict:
     """Samples of the first pulse train (control (i) at the first crossing), best run from -0.6 mm."""
-    from ..partI import controlled_run
-    p, run = _best_run()
-    _, ctrl = controlled_run(p, run, -0.6)
-    t = [ti for ti, _ in ctrl.pulses]
-    ref = next((k for k in range(1, len(t)) if t[k] - t[k - 1] > 1.5 * p.dt), len(t))
-    return grade_int("5.4", answer, ref, "notebook 05, section 3: the first impulse's area is given by eq. "
+    return grade_int("5.4", answer, _ref_5_4(), "notebook 05, section 3: the first impulse's area is given by eq. "
                      "(12) with the crossing velocity; divide it by the velocity change of one full sample "
                      "and round up")
 
