@@ -243,26 +243,31 @@ def page(lab, browser):
 
 
 def _run_notebook(page, notebook):
-    """Open ``notebook`` in a fresh JupyterLab workspace of its own, wait for its kernel, run all cells.
+    """Open ``notebook`` in the page's JupyterLab, wait for its kernel, run all its cells.
 
-    (With the shared default workspace a second notebook would restore the
-    first one too, and "current widget" could be the wrong one. Opening
-    documents with ``docmanager:open`` into one loaded JupyterLab would save
-    a few seconds per notebook, but headless the new panel does not become
-    the current widget that "Run All" acts on.)
+    JupyterLab is loaded once per page (a fresh workspace, ``?reset``); each
+    notebook is opened with ``docmanager:open``, which returns its panel, and
+    "Run All" is given that panel (``widgetId``), so it does not depend on
+    which widget has the focus in a headless browser. Each notebook is closed
+    (kernel shut down, panel disposed) by :func:`_close_notebook` before the next.
     """
     url, token, _ = page.lab
-    ws = Path(notebook).stem.replace("_", "-")
-    page.goto(f"{url}/lab/workspaces/{ws}/tree/{notebook}?reset&token={token}", timeout=60_000)
-    page.wait_for_function("() => window.jupyterapp && window.jupyterapp.shell.currentWidget"
-                           f" && window.jupyterapp.shell.currentWidget.title.label === '{notebook}'",
-                           timeout=90_000)
-    page.evaluate("() => { window.workbookPanel = window.jupyterapp.shell.currentWidget; }")
+    if not getattr(page, "lab_loaded", False):
+        page.goto(f"{url}/lab/workspaces/browser-tests?reset&token={token}", timeout=60_000)
+        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.shell", timeout=90_000)
+        page.evaluate("async () => { await window.jupyterapp.restored; }")
+        page.lab_loaded = True
+    page.evaluate("""async (path) => {
+        const w = await window.jupyterapp.commands.execute('docmanager:open', {path, factory: 'Notebook'});
+        window.workbookPanel = w;
+        await w.context.ready;
+        await w.sessionContext.ready;
+    }""", notebook)
     page.wait_for_function(
         f"() => {{ const w = {_PANEL}; const k = w.sessionContext.session"
         " && w.sessionContext.session.kernel; return k && k.status === 'idle'; }",
         timeout=90_000)
-    page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    page.evaluate(f"window.jupyterapp.commands.execute('notebook:run-all-cells', {{widgetId: {_PANEL}.id}})")
 
 
 def _close_notebook(page):
