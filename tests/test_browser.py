@@ -17,8 +17,9 @@ kernel is idle, the page is checked for what a student sees:
 
 Notebook 12 is also run in live mode (clips from meshcat servers on
 127.0.0.1): both clips must still be up after "Run All" and each must show
-its own scene. In notebooks 12 and 13 a slider is moved and the explorer's
-image must change.
+its own scene. In notebooks 12 and 13 the explorer is operated by keyboard
+only (a focused slider moved with the arrow keys, Tab to the next slider,
+Space on a toggle button) and its image must change after each step.
 
 They need Debian's ``chromium`` and Playwright (PyPI). Without Chromium they
 are skipped with a hint, except on CI (``CI=true``), where that is a failure.
@@ -26,7 +27,8 @@ Everything started here (JupyterLab, its kernels, meshcat servers, Chromium)
 is stopped in the fixtures' teardown, also when a test fails; each
 notebook's kernel is shut down after its test. Set
 ``WORKBOOK_SCREENSHOTS=DIR`` to keep the screenshots (the README's images
-come from ``docs/img``). The whole file takes about three minutes.
+come from ``docs/img``). The whole file takes about five minutes here
+(282 s alone on an idle machine, 2026-12-15).
 """
 import importlib.util
 import io
