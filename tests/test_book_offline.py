@@ -10,21 +10,14 @@ Without Chromium the test is skipped with a hint, except on CI, where it fails.
 """
 import functools
 import http.server
-import importlib.util
-import os
 import re
-import shutil
 import threading
-from pathlib import Path
 
 import pytest
 
+from browser_support import need_browser
 from workbook.teaching.book import build_book, list_notebooks
 
-CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
-ON_CI = os.environ.get("CI", "").strip().lower() not in ("", "0", "false")
-HINT = "Chromium not found: `sudo apt-get install -y chromium`, and `pip install playwright`"
-LAUNCH_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking"]
 PREFIXES = ("01_", "12_")
 
 
@@ -33,17 +26,9 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
         pass
 
 
-def _need_browser():
-    missing = CHROMIUM is None or importlib.util.find_spec("playwright") is None
-    if missing:
-        if ON_CI:
-            pytest.fail("the offline book test must run on CI: " + HINT)
-        pytest.skip(HINT)
-
-
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
-    _need_browser()
+    need_browser()
     nbs = [p for p in list_notebooks() if p.name.startswith(PREFIXES)]
     assert len(nbs) == len(PREFIXES)
     out = tmp_path_factory.mktemp("offline_site")
@@ -57,18 +42,6 @@ def site(tmp_path_factory):
     finally:
         server.shutdown()
         server.server_close()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    _need_browser()
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=LAUNCH_ARGS, timeout=60_000)
-        try:
-            yield b
-        finally:
-            b.close()
 
 
 def _open_offline(browser, url):

@@ -30,7 +30,6 @@ notebook's kernel is shut down after its test. Set
 come from ``docs/img``). The whole file takes about five minutes here
 (282 s alone on an idle machine, 2026-12-15).
 """
-import importlib.util
 import io
 import json
 import os
@@ -47,25 +46,13 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from browser_support import need_browser  # noqa: E402
 from notebook_checks import EXPECTED_CLIPS, NOTEBOOKS, check_cell, expected_images  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
-ON_CI = os.environ.get("CI", "").strip().lower() not in ("", "0", "false")
-HINT = ("Chromium not found: install it with `sudo apt-get install -y chromium` (Debian/Ubuntu) "
-        "and Playwright with `pip install playwright` (in environment.txt)")
-LAUNCH_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking"]
 #: Notebook 12 again, with the live clip mode switched on in its first cell.
 LIVE_NOTEBOOK = "12_explorer_partI_live.ipynb"
 RUN_TIMEOUT_MS = 240_000
-
-
-def _need_browser():
-    missing = importlib.util.find_spec("playwright") is None or CHROMIUM is None
-    if missing:
-        if ON_CI:
-            pytest.fail("browser tests must run on CI: " + HINT)
-        pytest.skip(HINT)
 
 
 def _screenshot_dir():
@@ -106,21 +93,9 @@ def _live_copy(src: Path, dst: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def browser():
-    _need_browser()
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=LAUNCH_ARGS, timeout=60_000)
-        try:
-            yield b
-        finally:
-            b.close()
-
-
-@pytest.fixture(scope="module")
 def lab(tmp_path_factory):
     """JupyterLab on 127.0.0.1, random free port, random token, in a scratch folder with every notebook."""
-    _need_browser()
+    need_browser()
     work = tmp_path_factory.mktemp("lab")
     for nb in NOTEBOOKS:
         shutil.copy(nb, work)

@@ -19,11 +19,9 @@ from urllib.parse import unquote, urlparse
 import pytest
 from IPython.core.inputtransformer2 import TransformerManager
 
+from notebook_checks import NOTEBOOKS, ROOT
 from workbook.core.errors import ParameterError
 from workbook.teaching.hosting import CELL_TAG, apply, colab_cell_source, load_hosting
-
-ROOT = Path(__file__).resolve().parent.parent
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
 
 def test_readme_and_notebooks_in_step_with_pyproject():

@@ -24,7 +24,7 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["STATUSES", "Verdict", "Exercise", "EXERCISES", "exercise", "grade_number", "grade_bool",
+__all__ = ["STATUSES", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "grade_number", "grade_bool",
            "grade_int"]
 
 #: The four outcomes of a check.
@@ -136,6 +136,29 @@ def exercise(id: str, notebook: str, kind: str, solution: str, variable: str, po
         EXERCISES[id] = Exercise(id, notebook, kind, checker, solution, variable, int(points))
         return checker
     return deco
+
+
+def parse_number(answer):
+    """A student's answer as a finite float, or ``None`` (never raises).
+
+    Parameters
+    ----------
+    answer : object
+        Anything ``float()`` accepts (numbers, numeric strings, one-element
+        arrays); booleans are not numbers.
+
+    Returns
+    -------
+    float or None
+        ``None`` for a boolean, a non-numeric, an overflowing or a non-finite answer.
+    """
+    if isinstance(answer, bool):
+        return None
+    try:
+        v = float(answer)
+    except (TypeError, ValueError, OverflowError):
+        return None
+    return v if math.isfinite(v) else None
 
 
 def _as_number(answer):

@@ -15,7 +15,7 @@ import math
 
 from ..core.errors import ParameterError
 from ..core.verdict import EXERCISES as REGISTRY
-from ..core.verdict import Verdict, exercise, grade_int, grade_number
+from ..core.verdict import Verdict, exercise, grade_int, grade_number, parse_number
 from .pulses import velocity_ratio_pulse
 
 __all__ = ["VERDICTS", "EXERCISES", "check"]
@@ -23,16 +23,6 @@ __all__ = ["VERDICTS", "EXERCISES", "check"]
 #: The possible verdicts (statuses).
 VERDICTS = ("correct", "close", "wrong", "not attempted")
 _NB6, _NB7 = "06_sampling_pulses_noise", "07_frf_and_robust_baselines"
-
-
-def _number(answer):
-    if isinstance(answer, bool):
-        return None
-    try:
-        v = float(answer)
-    except (TypeError, ValueError, OverflowError):
-        return None
-    return v if math.isfinite(v) else None
 
 
 @exercise("6.1", _NB6, "compute", variable="answer_6_1", solution=(
@@ -71,7 +61,7 @@ def _ex_6_3(answer) -> Verdict:
     if answer is None:
         return Verdict("6.3", "not attempted", "set h (a number in m) and run the cell again")
     ex = numerical_example()
-    h = _number(answer)
+    h = parse_number(answer)
     hint = ("with x at rest at 0 the latched sign flips with probability Phi(-h / sigma_x) per sample "
             "(section 3 of notebook 06); false detections per second = flip probability times P(|v| > "
             "v_deadband) / dt. Give h in m, not in um")
@@ -140,7 +130,7 @@ def _ex_7_3(answer) -> Verdict:
     """PD pole omega (1/s): worst-case settling <= 50 ms and worst int|u|dt <= the impulse law's (damped mass)."""
     if answer is None:
         return Verdict("7.3", "not attempted", "set omega (a number in 1/s) and run the cell again")
-    w = _number(answer)
+    w = parse_number(answer)
     hint = ("kp = omega^2, kd = 2 omega - D (pd_gains, section 2 of notebook 07); a larger omega settles "
             "faster but saturates and spends more input: look at the PD points of the Pareto plot")
     if w is None or w <= 0.5 * 27.5:

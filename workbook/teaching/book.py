@@ -31,7 +31,6 @@ from pathlib import Path
 from ..core.errors import ParameterError, WorkbookError
 from ..core.files import atomic_write
 from .book_html import KERNEL_SETUP, html_exporter, install_mathjax, prepare_notebook
-from .hosting import CELL_TAG
 
 __all__ = ["NOTEBOOK_DIR", "Page", "NotebookTimeout", "notebook_title", "list_notebooks", "execute_notebooks",
            "build_book"]
@@ -126,7 +125,9 @@ border-bottom:1px solid #c9d6e3" aria-label="book"><a href="index.html">&#8962; 
 
 _ENV = {"WORKBOOK_ANIMATION_MODE": "static", "MPLBACKEND": "module://matplotlib_inline.backend_inline",
         "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
-_TIMES = ".book-times.json"   # seconds per notebook of the last build: longest first next time
+_TIMES = ".book-times.json"
+#: Cells with this tag are left out of the book (as in Jupyter Book), e.g. the Colab set-up cell.
+REMOVE_TAG = "remove-cell"   # seconds per notebook of the last build: longest first next time
 
 
 def _nav(pages: list, i: int) -> str:
@@ -147,7 +148,7 @@ async def _execute_one(path: Path, cell_timeout: int, notebook_timeout: float, s
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")        # cells without ids (nbformat normalises them)
             nb = nbformat.read(path, as_version=4)
-        nb.cells = [c for c in nb.cells if CELL_TAG not in c.metadata.get("tags", [])]  # Colab-only set-up
+        nb.cells = [c for c in nb.cells if REMOVE_TAG not in c.metadata.get("tags", [])]
         nb.cells.insert(0, nbformat.v4.new_code_cell(KERNEL_SETUP))
         # Unix sockets, not TCP: a port picked for the kernel can be taken by another kernel first.
         with tempfile.TemporaryDirectory(prefix="workbook-book-") as sockets:

@@ -13,7 +13,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from ..core.verdict import Verdict, exercise, grade_bool, grade_int, grade_number
+from ..core.verdict import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
 from ..partII import (FAST_SOLVERS, decimate, design_model, discretize, fc_sensitivity, lifted_lp, load_two_mass,
                       min_time, papwc_pulse, predict_states, rigid_body_min_time, rigid_pulse_displacement,
                       sensitivity_matrices_paper, simulate_stickslip, stiffness_sweep, verify_profile)
@@ -220,7 +220,7 @@ def _umax_for(t_target, T):
      "answer_10_4 = hi")
 def _ex_10_4(answer):
     """Smallest Umax (N m) with which the LP at T = 5 ms reaches 1 rad in at most 0.72 s."""
-    U = _as_float(answer)
+    U = parse_number(answer)
     if U is None:
         return grade_number("10.4", answer, 1.0, "N m", "")
     ref = _umax_for(0.72, 0.005)
@@ -287,21 +287,13 @@ def _miss_fc(rel, model):
 def _ex_11_3(answer):
     """|theta1(t_f) - x_f| (rad) of the nominal profile on the exact plant with 1 % more Coulomb friction."""
     ref, lin = _miss_fc(0.01, "exact"), _miss_fc(0.01, "slip+")
-    v = _as_float(answer)
+    v = parse_number(answer)
     if v is not None and math.isclose(abs(v), lin, rel_tol=0.02):
         return Verdict("11.3", "wrong", "that is the linear model's prediction; notebook 11, friction "
                        "section: simulate the profile on the exact stick-slip plant")
     return grade_number("11.3", answer if v is None else abs(v), ref, "rad",
                         "notebook 11, friction section: the exact stick-slip simulation of the nominal "
                         "profile with the higher Coulomb level", rel_correct=1e-2)
-
-
-def _as_float(answer):
-    try:
-        v = None if isinstance(answer, bool) else float(answer)
-        return v if v is not None and math.isfinite(v) else None
-    except (TypeError, ValueError):
-        return None
 
 
 @_ex("11.4", "predict", "rob = min_time(load_two_mass(), design='robust', solvers=FAST_SOLVERS)\nres = "
@@ -321,7 +313,7 @@ def _ex_11_4(answer):
      "solvers=FAST_SOLVERS).N\nanswer_11_5 = eps_rule(p, 1e-3 * p.fc, N)")
 def _ex_11_5(answer):
     """eps (rad/s) of eq. (7) such that the robust profile survives +0.1 % Coulomb friction on the exact plant."""
-    eps, p = _as_float(answer), _params()
+    eps, p = parse_number(answer), _params()
     if eps is None or not 0 < eps < eps_cap(p):
         return Verdict("11.5", "wrong", "eps must be positive and below what the first and last samples can "
                        "start and stop (notebook 16, rule C2)")

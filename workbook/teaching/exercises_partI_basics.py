@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..core.sampled import simulate_sampled
-from ..core.verdict import Verdict, exercise, grade_bool, grade_int, grade_number
+from ..core.verdict import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
 from ..partI import (DampedMass, ImpulseLaw, PiecewiseConstantDamping, SampledImpulseController,
                      beta_interval, simulate_ideal)
 
@@ -80,20 +80,10 @@ def _not_attempted(eid: str, what: str) -> Verdict:
     return Verdict(eid, "not attempted", f"set the answer ({what}) and run the cell again")
 
 
-def _number(answer):
-    if isinstance(answer, bool):
-        return None
-    try:
-        v = float(answer)
-    except (TypeError, ValueError, OverflowError):
-        return None
-    return v if math.isfinite(v) else None
-
-
 def _call(f, *args):
     """``f(*args)`` as a float, or None if it fails or is not a finite number."""
     try:
-        return _number(f(*args))
+        return parse_number(f(*args))
     except Exception:  # a student's function may raise anything; that is a wrong answer, not a crash
         return None
 
@@ -215,7 +205,7 @@ def _ex_2_4(answer) -> Verdict:
     """An alpha in [0.6, 0.9] for which the sampled chain of 02's last cell needs at most 8 impulses (i)."""
     if answer is None:
         return _not_attempted("2.4", "a number alpha")
-    a = _number(answer)
+    a = parse_number(answer)
     hint = ("notebook 02, the last section: the count formula there, solved for alpha with the count "
             "set to the limit")
     if a is None or not 0.6 <= a <= 0.9:

@@ -11,8 +11,9 @@ From it, ``python -m workbook hosting`` writes
 * the block between ``<!-- hosting:begin -->`` and ``<!-- hosting:end -->`` in
   the README: the Binder badge and one Binder and one Colab link per notebook;
 * the set-up cell of every notebook (the first code cell, tagged
-  :data:`CELL_TAG`): on Colab it installs the package from the repository,
-  anywhere else it does nothing.
+  :data:`CELL_TAG`, and ``remove-cell`` so that the book leaves it out): on
+  Colab it installs the package from the repository, anywhere else it does
+  nothing.
 
 ``python -m workbook hosting --check`` lists what is out of step and writes
 nothing (``tests/test_hosting.py`` runs it). This is a maintainer's tool: it
@@ -29,6 +30,7 @@ from urllib.parse import quote
 
 from ..core.errors import ParameterError
 from ..core.files import atomic_write
+from .book import REMOVE_TAG, list_notebooks, notebook_title
 
 __all__ = ["CELL_TAG", "Hosting", "apply", "colab_cell_source", "load_hosting", "readme_block"]
 
@@ -146,20 +148,6 @@ def colab_cell_source(host: Hosting) -> str:
             f"    %pip install --quiet \"{host.pip_spec}\"\n")
 
 
-def _notebooks(root: Path) -> list[Path]:
-    return sorted((root / "notebooks").glob("[0-9][0-9]_*.ipynb"))
-
-
-def _title(nb: dict) -> str:
-    for cell in nb["cells"]:
-        if cell["cell_type"] == "markdown":
-            src = "".join(cell["source"])
-            for line in src.splitlines():
-                if line.startswith("# "):
-                    return line[2:].strip()
-    return ""
-
-
 def readme_block(root, host: Hosting) -> str:
     """The README's block: the Binder badge, and a Binder and a Colab link per notebook.
 
@@ -181,9 +169,10 @@ def readme_block(root, host: Hosting) -> str:
              "",
              "| notebook | Binder | Colab |",
              "|---|---|---|"]
-    for path in _notebooks(root):
+    import nbformat
+    for path in list_notebooks(root / "notebooks"):
         rel = f"notebooks/{path.name}"
-        title = _title(json.loads(path.read_text(encoding="utf-8"))).replace("|", "\\|")
+        title = notebook_title(nbformat.read(path, as_version=4)).replace("|", "\\|")
         lines.append(f"| {title} | [launch]({host.binder(rel)}) | [open]({host.colab(rel)}) |")
     lines.append(_END)
     return "\n".join(lines)
@@ -193,7 +182,7 @@ def _with_setup_cell(nb: dict, source: str) -> dict:
     """``nb`` with its set-up cell (tagged :data:`CELL_TAG`) holding ``source``, after the title."""
     cells = [c for c in nb["cells"] if CELL_TAG not in c.get("metadata", {}).get("tags", [])]
     cell = {"cell_type": "code", "execution_count": None, "id": "colab-setup",
-            "metadata": {"tags": [CELL_TAG]}, "outputs": [],
+            "metadata": {"tags": [CELL_TAG, REMOVE_TAG]}, "outputs": [],
             "source": source.splitlines(keepends=True)}
     at = 1 if cells and cells[0]["cell_type"] == "markdown" else 0
     return dict(nb, cells=cells[:at] + [cell] + cells[at:])
@@ -234,7 +223,7 @@ def apply(root, check: bool = False) -> list[Path]:
         if not check:
             atomic_write(readme, new_text)
     source = colab_cell_source(host)
-    for path in _notebooks(root):
+    for path in list_notebooks(root / "notebooks"):
         raw = path.read_text(encoding="utf-8")
         new = nbformat.writes(nbformat.from_dict(_with_setup_cell(json.loads(raw), source))) + "\n"
         if new != raw:
