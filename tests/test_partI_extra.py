@@ -131,6 +131,49 @@ def test_flip_rate_limits():
     assert Dt.flip_rate(0.4, 0.0, 3) == 0.0
 
 
+def _chain_flip_rate_exact(qh, ql, m):
+    """The latch as a Markov chain over (latch, run class, run length), solved in exact rational arithmetic.
+
+    An independent reference for :func:`flip_rate`: the chain is built from the
+    detector's rules, its stationary distribution solves ``pi (P - I) = 0``,
+    ``sum(pi) = 1`` by Gaussian elimination on fractions (no rounding at all).
+    """
+    from fractions import Fraction
+    qh, ql = Fraction(qh), Fraction(ql)
+    probs = {1: qh, -1: ql, 0: 1 - qh - ql}
+    states = [(latch, c, r) for latch in (1, -1) for c in (1, -1, 0) for r in range(1, m + 1)]
+    index = {s: i for i, s in enumerate(states)}
+    n = len(states)
+    P = [[Fraction(0)] * n for _ in range(n)]
+    F = [Fraction(0)] * n
+    for (latch, c, r), i in index.items():
+        for c2, q in probs.items():
+            r2 = min(r + 1, m) if c2 == c else 1
+            counted = c2 != 0 and r2 >= m
+            P[i][index[(c2 if counted else latch, c2, r2)]] += q
+            F[i] += q if counted and c2 != latch else 0
+    # rows j of the system: sum_i pi_i (P_ij - delta_ij) = 0, the last one replaced by sum_i pi_i = 1
+    A = [[P[i][j] - (i == j) for i in range(n)] + [Fraction(0)] for j in range(n)]
+    A[-1] = [Fraction(1)] * n + [Fraction(1)]
+    for col in range(n):
+        piv = next(r for r in range(col, n) if A[r][col] != 0)
+        A[col], A[piv] = A[piv], A[col]
+        for r in range(n):
+            if r != col and A[r][col] != 0:
+                f = A[r][col] / A[col][col]
+                A[r] = [a - f * b for a, b in zip(A[r], A[col])]
+    pi = [A[i][n] / A[i][i] for i in range(n)]
+    return float(sum(p * f for p, f in zip(pi, F)))
+
+
+@pytest.mark.parametrize("qh, ql, m", [(0.3, 0.1, 1), (0.3, 0.1, 3), (0.45, 0.45, 2), (0.02, 0.6, 4),
+                                       (1e-3, 1e-3, 3), (1e-9, 1e-9, 2), (1e-12, 0.4, 3), (0.5, 0.5, 5)])
+def test_flip_rate_against_the_exact_markov_chain(qh, ql, m):
+    """The renewal closed form equals the chain's stationary rate, also where the chain is nearly reducible
+    (tiny q: the eigenvector of eigenvalue 1 is ill-determined there, the closed form is not)."""
+    assert Dt.flip_rate(qh, ql, m) == pytest.approx(_chain_flip_rate_exact(qh, ql, m), rel=1e-12)
+
+
 @pytest.mark.parametrize("kw", [{}, {"hysteresis": 1e-5}, {"debounce": 3}, {"tau_filter": 5e-4}])
 def test_detector_rate_matches_seeded_simulation(kw):
     law = ImpulseLaw(0.6, 20.0, v_stop=1e-3, x_deadband=1e-4, v_deadband=1e-3)

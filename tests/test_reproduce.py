@@ -41,10 +41,86 @@ def test_keys_and_statuses(records, r):
         assert (x.paper is None) == (x.status == "not in the paper")
 
 
+def _shown(text: str) -> float:
+    return float(text)
+
+
+def _half_unit(text: str) -> float:
+    """Half a unit in the last digit shown (``0.000449`` -> 5e-7, ``2.205`` -> 5e-4)."""
+    mant = text.lower().split("e")[0].lstrip("-")
+    exp = int(text.lower().split("e")[1]) if "e" in text.lower() else 0
+    decimals = len(mant.split(".")[1]) if "." in mant else 0
+    return 0.5 * 10.0 ** (exp - decimals)
+
+
+def _rows(block: str) -> list[list[str]]:
+    return [[c.strip() for c in line.strip("|").split(" | ")] for line in block.splitlines()
+            if line.startswith("| `")]
+
+
 def test_readme_copy_is_current(records):
+    """The README's table is the current output: text exactly, each number within its precision.
+
+    A number shown in the README may differ from this machine's value by half a unit in its last
+    digit plus the key's tolerance (a solver-dependent value moves between machines; its digits
+    are still those the README shows)."""
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     block = text.split("<!-- reproduce:begin -->\n", 1)[1].split("\n<!-- reproduce:end -->", 1)[0]
-    assert block == markdown_table(records), "run `python -m workbook reproduce --markdown` and paste it"
+    fresh = markdown_table(records)
+    hint = "run `python -m workbook reproduce --markdown` and paste it"
+    readme_rows, fresh_rows = _rows(block), _rows(fresh)
+    assert [r[0] for r in readme_rows] == [r[0] for r in fresh_rows], hint
+    for old, new, rec in zip(readme_rows, fresh_rows, records):
+        assert old[2:] == new[2:], f"{rec.key}: {hint}"
+        shown = _shown(old[1])
+        assert abs(shown - rec.ours) <= _half_unit(old[1]) + rec.rel_tol * abs(rec.ours), (rec.key, old[1], rec.ours)
+    assert block.split("\n\n", 1)[1] == fresh.split("\n\n", 1)[1], f"the precision legend: {hint}"
+
+
+def test_readme_check_tolerates_a_value_within_its_precision(records):
+    """The comparison above accepts a value moved within its tolerance and refuses one moved beyond it."""
+    from workbook.teaching.reproduce import shown_digits
+    rec = next(r for r in records if r.precision == "solver")
+    digits = shown_digits(rec.rel_tol)
+    for factor, ok in ((1 + 0.5 * rec.rel_tol, True), (1 + 3 * rec.rel_tol, False)):
+        shown = f"{rec.ours * factor:.{digits}g}"
+        assert (abs(_shown(shown) - rec.ours) <= _half_unit(shown) + rec.rel_tol * abs(rec.ours)) is ok
+    assert _half_unit("0.000449") == pytest.approx(5e-7) and _half_unit("2.205") == pytest.approx(5e-4)
+    assert _half_unit("1.9e-04") == pytest.approx(5e-6) and _half_unit("12") == pytest.approx(0.5)
+
+
+def test_every_record_states_its_precision(records):
+    from workbook.teaching.reproduce import PRECISION
+    for r in records:
+        assert r.precision in PRECISION, r.key
+        assert 0 < r.rel_tol < 1, r.key
+        if r.precision != "bisection":
+            assert r.rel_tol == PRECISION[r.precision][0], r.key
+
+
+def test_compare_reports(records, tmp_path, capsys):
+    """Two reports agree within precision; a value moved beyond its tolerance, a changed status or a missing
+    key is named (the check CI runs between BLAS kernels)."""
+    import dataclasses
+    from workbook.teaching.reproduce import compare, write_json
+    assert compare(records, records) == []
+    moved = [dataclasses.replace(r, ours=r.ours * (1 + 0.5 * r.rel_tol)) for r in records]
+    assert compare(records, moved) == []
+    far = [dataclasses.replace(r, ours=r.ours * (1 + 2 * r.rel_tol)) if i == 3 else r for i, r in enumerate(records)]
+    problems = compare(records, far)
+    assert len(problems) == 1 and records[3].key in problems[0] and "precision" in problems[0]
+    flipped = [dataclasses.replace(r, status="differs") if i == 0 else r for i, r in enumerate(records)]
+    assert any("status" in p for p in compare(records, flipped))
+    assert any("keys differ" in p for p in compare(records, records[1:]))
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    write_json(a, records)
+    write_json(b, far)
+    assert main(["reproduce", "--compare", str(a), str(a)]) == 0
+    assert main(["reproduce", "--compare", str(a), str(b)]) == 1
+    assert records[3].key in capsys.readouterr().out
+    (tmp_path / "bad.json").write_text("[1, 2]")
+    assert main(["reproduce", "--compare", str(a), str(tmp_path / "bad.json")]) == 1
+    assert "is not a reproduce report" in capsys.readouterr().err
 
 
 def test_rigid_bound_by_integration(r):
@@ -124,7 +200,7 @@ def test_json_output(tmp_path, capsys):
     assert main(["reproduce", "--only", "partII.times", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
     assert {d["key"] for d in data} >= {"partII.t_min_nominal_s", "partII.rigid_bound_s"}
-    assert set(data[0]) == {"key", "ours", "paper", "unit", "status", "why", "notebook"}
+    assert set(data[0]) == {"key", "ours", "paper", "unit", "status", "why", "notebook", "precision", "rel_tol"}
     assert main(["reproduce", "--only", "nope"]) == 1
     assert "only must name sections" in capsys.readouterr().err
 

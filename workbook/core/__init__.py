@@ -3,12 +3,12 @@
 The core imports nothing else of the package; Part I (:mod:`workbook.partI`)
 and Part II (:mod:`workbook.partII`) build on it and never import each other.
 """
-from .errors import ParameterError, ParameterTypeError, SimulationError, SolverError, WorkbookError
+from .errors import NumericalError, ParameterError, ParameterTypeError, SimulationError, SolverError, WorkbookError
 from .params import DATASETS, ParameterSet, Quantity, load_parameters
 from .plant import Plant
 from .result import TimeResponse
 from .sampled import SampledResult, simulate_sampled
 
 __all__ = ["WorkbookError", "ParameterError", "ParameterTypeError", "SimulationError", "SolverError",
-           "DATASETS", "ParameterSet", "Quantity", "load_parameters", "Plant", "TimeResponse",
+           "NumericalError", "DATASETS", "ParameterSet", "Quantity", "load_parameters", "Plant", "TimeResponse",
            "SampledResult", "simulate_sampled"]

@@ -6,10 +6,13 @@
 * :class:`SimulationError`: a simulation that cannot continue (non-finite
   states, chattering beyond its event budget).
 * :class:`SolverError`: an optimisation that no solver could decide.
+* :class:`NumericalError`: a numerical method (root finding) that met a
+  non-finite value or did not converge.
 """
 from __future__ import annotations
 
-__all__ = ["WorkbookError", "ParameterError", "ParameterTypeError", "SimulationError", "SolverError"]
+__all__ = ["WorkbookError", "ParameterError", "ParameterTypeError", "SimulationError", "SolverError",
+           "NumericalError"]
 
 
 class WorkbookError(Exception):
@@ -30,3 +33,7 @@ class SimulationError(WorkbookError, RuntimeError):
 
 class SolverError(WorkbookError, RuntimeError):
     """An optimisation problem that could not be decided (time limit, solver failure)."""
+
+
+class NumericalError(WorkbookError, ArithmeticError):
+    """A numerical method that met a non-finite value or did not converge (the message names what and where)."""

@@ -8,18 +8,18 @@ be predicted exactly and compared with a seeded simulation:
 * :func:`predicted_detector_rate`: the expected number of false control-(i)
   detections per sample for independent Gaussian noise on position and
   velocity sensor: the flip rate of the latched sign of the position
-  (:func:`flip_rate`, the stationary distribution of a small Markov chain:
-  hysteresis band and debounce) times the probability that the (filtered)
+  (:func:`flip_rate`, a renewal closed form for the hysteresis band and the
+  debounce) times the probability that the (filtered)
   velocity noise exceeds the velocity dead band (:func:`filtered_noise_std`).
 """
 from __future__ import annotations
 
 import math
 
-import numpy as np
 from scipy.special import ndtr
 
 from ..core.errors import ParameterError, ParameterTypeError
+from ..core.roots import bracketed_root
 from ..core.validate import check_int, check_positive
 from .controller import SampledImpulseController
 from .ideal import ImpulseLaw
@@ -31,11 +31,23 @@ __all__ = ["flip_rate", "filtered_noise_std", "predicted_detector_rate", "detect
 # --------------------------------------------------------------------------
 
 def flip_rate(q_high: float, q_low: float, debounce: int = 1) -> float:
-    """Expected flips per sample of the latched sign for i.i.d. samples (stationary Markov chain).
+    """Expected flips per sample of the latched sign for i.i.d. samples (a renewal closed form).
 
     Each sample is above the band with probability ``q_high``, below with
     ``q_low``, inside otherwise; a sign counts once it has held ``debounce``
     samples; the latch flips when a counted sign differs from it.
+
+    After a flip the latch waits for a run of ``m = debounce`` samples on the
+    other side, and that run starts afresh (the last ``m`` samples were all on
+    the latched side). The mean number of samples until the first run of ``m``
+    successes of probability ``q`` is ``E(q) = sum_{j=1..m} q^{-j}``; the latch
+    alternates, so by the renewal-reward theorem the rate is
+    ``2 / (E(q_high) + E(q_low))`` (for ``m = 1``: ``2 q_high q_low / (q_high + q_low)``).
+    Every term is positive, so the value is accurate to rounding wherever it is
+    representable; it is computed in logarithms, so tiny probabilities give a
+    tiny rate, never an overflow. (The stationary distribution of the Markov
+    chain over (latch, run class, run length) gives the same number; the tests
+    check it against that chain and against seeded runs of the detector.)
 
     Parameters
     ----------
@@ -56,22 +68,14 @@ def flip_rate(q_high: float, q_low: float, debounce: int = 1) -> float:
         raise ParameterError(f"q_high + q_low must be <= 1, got {qh + ql}")
     if qh == 0 or ql == 0:
         return 0.0
-    probs = {1: qh, -1: ql, 0: max(0.0, 1.0 - qh - ql)}
-    states = [(latch, c, r) for latch in (1, -1) for c in (1, -1, 0) for r in range(1, m + 1)]
-    index = {s: i for i, s in enumerate(states)}
-    P = np.zeros((len(states), len(states)))
-    F = np.zeros(len(states))                     # flip probability out of each state
-    for (latch, c, r), i in index.items():
-        for c2, q in probs.items():
-            r2 = min(r + 1, m) if c2 == c else 1
-            counted = c2 != 0 and r2 >= m
-            latch2 = c2 if counted else latch
-            P[i, index[(latch2, c2, r2)]] += q
-            F[i] += q if counted and c2 != latch else 0.0
-    w, V = np.linalg.eig(P.T)
-    pi = np.real(V[:, np.argmin(np.abs(w - 1.0))])
-    pi = pi / pi.sum()
-    return float(pi @ F)
+    log_h, log_l = _log_mean_run_wait(qh, m), _log_mean_run_wait(ql, m)
+    big, small = max(log_h, log_l), min(log_h, log_l)
+    return 2.0 * math.exp(-big) / (1.0 + math.exp(small - big))
+
+
+def _log_mean_run_wait(q: float, m: int) -> float:
+    """``log E``, ``E = sum_{j=1..m} q^{-j} = q^{-m} sum_{i<m} q^i``: mean samples until ``m`` successes in a row."""
+    return -m * math.log(q) + math.log(math.fsum(q ** i for i in range(m)))
 
 
 def filtered_noise_std(sigma: float, tau_filter: float, dt: float) -> float:
@@ -184,8 +188,6 @@ def detector_test(law: ImpulseLaw, dt: float, n: int, sigma_x: float, sigma_v: f
     return {"(i)": n_i, "(ii)": len(ctrl.events) - n_i, "per sample (i)": n_i / n}
 
 
-
-
 def noise_threshold(rate_per_s: float, v_deadband: float, dt: float, velocity_ratio: float | None = None,
                     x_true: float = 0.0, **remedies) -> float:
     """Position noise (m) at which a mass at rest sees ``rate_per_s`` false control-(i) detections per second.
@@ -214,7 +216,6 @@ def noise_threshold(rate_per_s: float, v_deadband: float, dt: float, velocity_ra
     float
         The threshold ``sigma_x`` (m), from :func:`predicted_detector_rate` by root finding.
     """
-    from scipy.optimize import brentq
     rate = check_positive(rate_per_s, "rate_per_s")
     dt = check_positive(dt, "dt")
     check_positive(v_deadband, "v_deadband")
@@ -224,7 +225,6 @@ def noise_threshold(rate_per_s: float, v_deadband: float, dt: float, velocity_ra
         s = math.exp(log_s)
         return predicted_detector_rate(s, k * s, v_deadband, dt, x_true, **remedies) / dt - rate
 
-    lo, hi = math.log(1e-15), math.log(1.0)
-    if excess(lo) > 0 or excess(hi) < 0:
-        raise ParameterError(f"no threshold between 1e-15 and 1 m for rate_per_s = {rate}")
-    return math.exp(brentq(excess, lo, hi, xtol=1e-10))
+    what = (f"noise threshold (sigma_x between 1e-15 and 1 m) for rate_per_s = {rate:g}, v_deadband = "
+            f"{v_deadband:g} m/s, dt = {dt:g} s" + "".join(f", {k_} = {v!r}" for k_, v in remedies.items()))
+    return math.exp(bracketed_root(excess, math.log(1e-15), math.log(1.0), what=what, xtol=1e-10))

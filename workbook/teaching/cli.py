@@ -6,7 +6,7 @@ figures     export every registered figure (``--out DIR --format png,pdf,svg``)
 animations  export every meshcat clip as a self-contained ``.html`` file
 lp          minimum-time LP profile (Part II) to CSV for a real-time loop
 book        execute every notebook and build a static HTML site
-reproduce   every reproduced or added number next to the paper's (``--json FILE``)
+reproduce   every reproduced or added number next to the paper's (``--json FILE``, ``--compare A B``)
 bench       print the performance table
 course      nbgrader source notebooks of the exercises (``--build``)
 hosting     the README's Binder/Colab links and the notebooks' Colab cell (``--check``)
@@ -149,7 +149,15 @@ def _cmd_hosting(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from .reproduce import format_table, markdown_table, report, write_json
+    from .reproduce import compare, format_table, markdown_table, read_json, report, write_json
+    if args.compare:
+        first, second = (read_json(f) for f in args.compare)
+        problems = compare(first, second)
+        for line in problems:
+            print(line)
+        print(f"{len(first)} records compared: " + (f"{len(problems)} disagree beyond their precision"
+                                                    if problems else "all agree within their precision"))
+        return 1 if problems else 0
     if args.json and args.json != "-":
         target = Path(args.json)
         if target.is_dir() or not target.parent.is_dir():
@@ -272,6 +280,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--json", default="", help="also write the records as JSON to this file (- for stdout)")
     r.add_argument("--markdown", action="store_true", help="print the Markdown table the README embeds")
     r.add_argument("--only", default="", help="comma-separated report sections (default: all)")
+    r.add_argument("--compare", nargs=2, metavar=("A.json", "B.json"),
+                   help="compare two reports written by --json key by key within each key's precision "
+                        "(exit 1 if they disagree); computes nothing")
     r.set_defaults(func=_cmd_reproduce)
     be = sub.add_parser("bench", help="print the performance table against its goals")
     be.add_argument("--quick", action="store_true", help="fewer repetitions")

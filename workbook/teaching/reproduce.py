@@ -1,9 +1,17 @@
 """One reproduce report: every number the workbook reproduces or adds, next to the paper's.
 
 ``python -m workbook reproduce`` prints the table; ``--json FILE`` writes a list of
-records ``{"key", "ours", "paper", "unit", "status", "why", "notebook"}``;
-``--markdown`` prints the table the README embeds (a test checks that the
-README's copy is the current output, so no number in it is typed by hand).
+records ``{"key", "ours", "paper", "unit", "status", "why", "notebook", "precision",
+"rel_tol"}``; ``--markdown`` prints the table the README embeds (a test checks that
+the README's copy agrees with the current output within each number's precision, so
+no number in it is typed by hand); ``--compare A.json B.json`` compares two reports
+key by key within each key's precision (CI compares runs under several BLAS kernels).
+
+Every number carries the precision it has across machines (BLAS kernels, thread
+counts) and runs: :data:`PRECISION` names the classes, from ``exact`` (only
+rounding differs) to ``solver`` (a value that depends on which feasible point one
+solver stops at, not on the problem). The table shows each value with as many
+digits as that precision supports.
 
 Status values: ``agrees`` (within the stated tolerance of the paper's value),
 ``differs`` (``why`` says why), ``not in the paper`` (our addition or a number
@@ -21,7 +29,23 @@ import numpy as np
 from ..core.errors import ParameterError
 from ..core.files import atomic_write
 
-__all__ = ["Record", "ENTRIES", "report", "format_table", "markdown_table", "write_json"]
+__all__ = ["Record", "PRECISION", "ENTRIES", "report", "format_table", "markdown_table", "write_json",
+           "read_json", "compare", "shown_digits"]
+
+#: Precision classes: name -> (relative tolerance, why). The tolerance is what the value may move between
+#: machines (BLAS kernels, 1 or 2 threads) and runs; CI checks it by comparing reports under several kernels.
+#: Largest spreads measured between four OpenBLAS kernels x {1, 2} threads (2026-12-21): exact 1.4e-15,
+#: lp 1.2e-5 (the robust design's residuals), solver 1.7e-2 (HiGHS ipm's interior omega1 minimum).
+PRECISION: dict[str, tuple[float, str]] = {
+    "exact": (1e-9, "a closed form, a count, or N T of a decided N: only rounding differs between machines"),
+    "sim": (1e-6, "a deterministic, seeded simulation or fit: rounding, amplified where a result is a small "
+                  "difference or an event time moves"),
+    "lp": (1e-3, "computed from the LP profile of an interior-point solver, which stops within its tolerance at a "
+                 "point that rounding in the problem data (BLAS) moves slightly"),
+    "bisection": (float("nan"), "the upper end of a bisection bracket: precise to the bracket's width"),
+    "solver": (0.1, "depends on which feasible point one particular solver stops at, not on the problem: "
+                    "rounding in its factorisations moves it by percents"),
+}
 
 
 @dataclass(frozen=True)
@@ -44,6 +68,10 @@ class Record:
         What the number is and, where it differs, why.
     notebook : str
         Where it is shown.
+    precision : str
+        Its precision class, a key of :data:`PRECISION`.
+    rel_tol : float
+        The relative tolerance it holds to across machines and runs.
     """
 
     key: str
@@ -53,6 +81,8 @@ class Record:
     status: str
     why: str
     notebook: str
+    precision: str = "exact"
+    rel_tol: float = 1e-9
 
 
 class _Context:
@@ -111,13 +141,20 @@ class _Context:
         return self.get(f"axis {x0}", lambda: case_runs(load_linear_axis(), x0))
 
 
-def _rec(key, ours, paper, unit, why, notebook, rel_tol=0.02):
+def _rec(key, ours, paper, unit, why, notebook, precision, agree_tol=0.02, bracket=None):
+    """One record; ``precision`` is a class of :data:`PRECISION`; ``agree_tol`` the agreement with the paper
+    (default 2 %); ``bracket`` the width of a bisection bracket (class ``"bisection"`` only)."""
     ours = float(ours)
+    if precision not in PRECISION:
+        raise ParameterError(f"precision must be one of {list(PRECISION)}, got {precision!r}")
+    rel_tol = PRECISION[precision][0] if bracket is None else float(bracket) / abs(ours)
+    if not math.isfinite(rel_tol):
+        raise ParameterError(f"{key}: precision {precision!r} needs the bracket width")
     if paper is None:
         status = "not in the paper"
     else:
-        status = "agrees" if math.isclose(ours, paper, rel_tol=rel_tol) else "differs"   # (default 2 %)
-    return Record(key, ours, paper, unit, status, why, notebook)
+        status = "agrees" if math.isclose(ours, paper, rel_tol=agree_tol) else "differs"
+    return Record(key, ours, paper, unit, status, why, notebook, precision, rel_tol)
 
 
 def _partII_times(c: _Context) -> list[Record]:
@@ -127,15 +164,15 @@ def _partII_times(c: _Context) -> list[Record]:
     return [
         _rec("partII.rigid_bound_s", rb, None, "s",
              "rigid-body bound of the LP's model (friction always +fc, 0 <= u <= Umax); it bounds the "
-             "LP, not the physical plant, where stiction up to fs could brake a stuck mass 1", "10"),
+             "LP, not the physical plant, where stiction up to fs could brake a stuck mass 1", "10", "exact"),
         _rec("partII.t_min_nominal_s", c.design("nominal").t_min, 0.572, "s",
              "our reading of Table I (its labels are lost): the rigid-body bound alone exceeds 0.572 s",
-             "10"),
+             "10", "exact"),
         _rec("partII.t_min_robust_s", c.design("robust").t_min, None, "s",
-             "robust to k (sensitivity states, eq. (16)); the paper gives no value", "11"),
+             "robust to k (sensitivity states, eq. (16)); the paper gives no value", "11", "exact"),
         _rec("partII.t_min_nominal_T5ms_s", c.design("nominal", 0.005).t_min, None, "s",
              "LP designed directly at the 5 ms loop rate (it lands exactly; the decimated 1 ms profile does not)",
-             "10"),
+             "10", "exact"),
     ]
 
 
@@ -146,10 +183,11 @@ def _partII_interior(c: _Context) -> list[Record]:
         d = c.get(f"design nominal {solver}", lambda: min_time(c.params, solvers=(solver,)))
         v = verify_profile(c.params, d.u, d.T, t_after=0.0)
         w, t = v.min_omega1_interior
+        where = f", at t = {t:.3f} s" if solver == "CLARABEL" else ""     # HiGHS's minimum may move between machines
         out.append(_rec(f"partII.omega1_interior_min_{name}_rad_per_s", w, None, "rad/s",
                         f"lowest interior local minimum of omega1 on the exact plant, nominal profile solved "
-                        f"by {solver}, at t = {t:.4f} s (omega1 = 0 at t = 0 and at t_f is the target, "
-                        "not a near-stick)", "10"))
+                        f"by {solver}{where} (omega1 = 0 at t = 0 and at t_f is the target, not a near-stick)",
+                        "10", "lp" if solver == "CLARABEL" else "solver"))
     return out
 
 
@@ -162,16 +200,16 @@ def _partII_robustness(c: _Context) -> list[Record]:
                                 None, "rad",
                                 f"residual vibration at t_f, {design} profile, stiffness {rel:+.0%}, "
                                 + ("exact stick-slip plant" if model == "exact" else "the LP's linear slip+ model"),
-                                "11"))
+                                "11", "lp"))
     for rel, tag in ((0.01, "+1pct"), (1e-4, "+0.01pct")):
         for model, name in (("exact", "exact"), ("slip+", "linear")):
             out.append(_rec(f"partII.miss_{name}_fc{tag}_rad", c.miss_fc(rel, model), None, "rad",
                             f"final error of mass 1 at t_f, nominal profile, fc {rel:+.2%} "
                             + ("on the exact plant (whether mass 1 sticks depends on the profile)"
-                               if model == "exact" else "in the LP's linear model (-sum A^(N-k) B dfc)"), "11"))
+                               if model == "exact" else "in the LP's linear model (-sum A^(N-k) B dfc)"), "11", "lp"))
     out.append(_rec("partII.miss_exact_fc+0.01pct_highs_ipm_rad", c.miss_fc(1e-4, "exact", ("HIGHS-ipm",)), None,
                     "rad", "the same +0.01 % fc error for the HiGHS interior-point profile, whose interior omega1 "
-                    "minimum is lower: mass 1 sticks and the motion misses", "11"))
+                    "minimum is lower: mass 1 sticks and the motion misses", "11", "solver"))
     return out
 
 
@@ -186,17 +224,17 @@ def _partII_braking_margin(c: _Context) -> list[Record]:
     return [
         _rec("partII.t_min_braking_s", rb.t_min, None, "s",
              "minimum time with braking, -Umax <= u <= Umax (the paper restricts u >= 0, eq. (8)); omega1 > 0 "
-             "keeps it an LP", "16"),
+             "keeps it an LP", "16", "exact"),
         _rec("partII.rigid_bound_braking_s", rigid_bound(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min,
-             None, "s", "rigid-body bound with braking (deceleration (Umax + fc)/J)", "16"),
+             None, "s", "rigid-body bound with braking (deceleration (Umax + fc)/J)", "16", "exact"),
         _rec("partII.eps_cap_rad_per_s", eps_cap(p), None, "rad/s",
-             "largest creep margin eps an LP without braking can keep (one sample's velocity change)", "16"),
+             "largest creep margin eps an LP without braking can keep (one sample's velocity change)", "16", "exact"),
         _rec("partII.eps_rule_fc1pct_rad_per_s", eps, None, "rad/s",
-             "creep margin from our rule for a +1 % friction error (with braking)", "16"),
+             "creep margin from our rule for a +1 % friction error (with braking)", "16", "exact"),
         _rec("partII.t_min_eps_rule_fc1pct_s", row.t_min, None, "s",
-             "minimum time with that margin (with braking): the margin costs little time", "16"),
+             "minimum time with that margin (with braking): the margin costs little time", "16", "exact"),
         _rec("partII.miss_exact_fc+1pct_eps_rule_rad", row.fc_rest[0.01], None, "rad",
-             "exact-plant miss at +1 % fc with the rule's margin (it survives: about the linear miss)", "16"),
+             "exact-plant miss at +1 % fc with the rule's margin (it survives: about the linear miss)", "16", "lp"),
     ]
 
 
@@ -213,14 +251,14 @@ def _partII_testbed(c: _Context) -> list[Record]:
         _rec("partII.mc25_final_error_spread_openloop_rad", st["open_spread"], None, "rad",
              "spread (max - min) of mass 1's final error over 25 seeded virtual runs, nominal LP exported to 5 ms "
              "(the paper's 25 experiments scatter by about 0.3 rad in its Figs. 3-5; ours is a virtual testbed)",
-             "14"),
+             "14", "lp"),
         _rec("partII.mc25_final_error_spread_feedback_rad", st["closed_spread"], None, "rad",
-             "the same runs with the equal-area pulse correction at measured stops (joining Part I)", "15"),
+             "the same runs with the equal-area pulse correction at measured stops (joining Part I)", "15", "lp"),
         _rec("mip.driessen_sadegh_ex1_t_f_s", mip.t_f, None, "s",
              f"MILP with a friction-sign binary per step, N = 20 steps; the analytic minimum is {t_an:.4f} s "
-             "(we do not have Driessen & Sadegh's own value)", "15"),
+             "(we do not have Driessen & Sadegh's own value)", "15", "bisection", bracket=mip.t_f - mip.t_lo),
         _rec("mip.driessen_sadegh_ex1_analytic_s", t_an, None, "s",
-             "analytic minimum time of q'' = u - sign(q'), |u| <= 2, (0, 1) -> (-1, 0) (bang-bang)", "15"),
+             "analytic minimum time of q'' = u - sign(q'), |u| <= 2, (0, 1) -> (-1, 0) (bang-bang)", "15", "exact"),
     ]
 
 
@@ -228,14 +266,14 @@ def _partI(c: _Context) -> list[Record]:
     runs = c.example_runs()
     out = [_rec(f"partI.impulses_alpha{a:g}", runs[(a, "sampled")].n_events, None, "-",
                 f"sampled 10 kHz law, alpha = {a:g}, beta = 20, with our dead bands (Fig. 6 gives no count; "
-                "the paper's claim: fewer impulses for the lower alpha)", "04")
+                "the paper's claim: fewer impulses for the lower alpha)", "04", "exact")
            for a in (0.9, 0.6)]
     settle = [r.settling_time(0.02) for _, r, _ in c.axis_runs(-0.6)]
     settle = [s for s in settle if not math.isnan(s)]
     out += [_rec("partI.axis_settling_min_s", min(settle), None, "s",
-                 "virtual linear axis from -0.6 mm, 10 seeded runs: fastest settling into +-20 um", "05"),
+                 "virtual linear axis from -0.6 mm, 10 seeded runs: fastest settling into +-20 um", "05", "sim"),
             _rec("partI.axis_settling_max_s", max(settle), None, "s",
-                 "virtual linear axis from -0.6 mm, 10 seeded runs: slowest settling into +-20 um", "05")]
+                 "virtual linear axis from -0.6 mm, 10 seeded runs: slowest settling into +-20 um", "05", "sim")]
     from ..partI import frf, load_linear_axis, LinearAxis
     from ..partI.studies import load_studies
     p, st = load_linear_axis(), load_studies()
@@ -244,9 +282,9 @@ def _partI(c: _Context) -> list[Record]:
     out += [_rec("partI.frf_d_per_s", fit.d, 22.15, "1/s",
                  f"identified on the virtual axis (random binary input, {amp:g} N m) with the ZOH model; the "
                  "simulation uses the paper's value, so agreement (within 15 %) checks the method, not the paper", "07",
-                 rel_tol=0.15),
+                 "sim", agree_tol=0.15),
             _rec("partI.frf_b", fit.b, 2.077e4, "mm/s^2 per N m",
-                 "gain identified in the same experiment (agrees = within 15 %)", "07", rel_tol=0.15)]
+                 "gain identified in the same experiment (agrees = within 15 %)", "07", "sim", agree_tol=0.15)]
     return out
 
 
@@ -288,12 +326,35 @@ def report(only=None, progress: Callable[[str], None] | None = None) -> list[Rec
     return out
 
 
-def _fmt(v) -> str:
-    return "–" if v is None else f"{v:.4g}"
+def shown_digits(rel_tol: float) -> int:
+    """Significant digits a value of relative precision ``rel_tol`` is shown with (2 to 4).
+
+    Parameters
+    ----------
+    rel_tol : float
+        The value's relative tolerance (:attr:`Record.rel_tol`).
+
+    Returns
+    -------
+    int
+    """
+    return 4 if rel_tol <= 1e-4 else 3 if rel_tol <= 1e-3 else 2
+
+
+def _fmt(v, digits: int = 4) -> str:
+    return "–" if v is None else f"{v:.{digits}g}"
+
+
+def _percent(rel_tol: float) -> str:
+    return f"±{100 * rel_tol:.2g} %"
+
+
+def _precision_text(r: Record) -> str:
+    return r.precision if r.precision in ("exact", "sim") else f"{r.precision} {_percent(r.rel_tol)}"
 
 
 def format_table(records: list[Record]) -> str:
-    """A plain-text table of the records (one line each).
+    """A plain-text table of the records (one line each), each value with the digits its precision supports.
 
     Parameters
     ----------
@@ -304,14 +365,14 @@ def format_table(records: list[Record]) -> str:
     str
     """
     w = max(len(r.key) for r in records)
-    lines = [f"{'key':{w}s}  {'ours':>10s}  {'paper':>8s}  {'unit':5s}  status"]
-    lines += [f"{r.key:{w}s}  {_fmt(r.ours):>10s}  {_fmt(r.paper):>8s}  {r.unit:5s}  {r.status}"
-              for r in records]
+    lines = [f"{'key':{w}s}  {'ours':>10s}  {'paper':>8s}  {'unit':5s}  {'precision':15s}  status"]
+    lines += [f"{r.key:{w}s}  {_fmt(r.ours, shown_digits(r.rel_tol)):>10s}  {_fmt(r.paper):>8s}  {r.unit:5s}  "
+              f"{_precision_text(r):15s}  {r.status}" for r in records]
     return "\n".join(lines)
 
 
 def markdown_table(records: list[Record]) -> str:
-    """The Markdown table the README embeds.
+    """The Markdown table the README embeds, with the legend of the precision classes.
 
     Parameters
     ----------
@@ -321,9 +382,15 @@ def markdown_table(records: list[Record]) -> str:
     -------
     str
     """
-    lines = ["| key | ours | paper | unit | status | what it is | notebook |", "|---|---|---|---|---|---|---|"]
-    lines += [f"| `{r.key}` | {_fmt(r.ours)} | {_fmt(r.paper)} | {r.unit} | {r.status} | {r.why} | {r.notebook} |"
-              for r in records]
+    lines = ["| key | ours | paper | unit | precision | status | what it is | notebook |",
+             "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| `{r.key}` | {_fmt(r.ours, shown_digits(r.rel_tol))} | {_fmt(r.paper)} | {r.unit} | "
+              f"{_precision_text(r)} | {r.status} | {r.why} | {r.notebook} |" for r in records]
+    used = [c for c in PRECISION if any(r.precision == c for r in records)]
+    lines += ["", "Precision (relative; what a value may move between machines, BLAS kernels and thread counts, "
+              "checked in CI by comparing reports):", ""]
+    lines += [f"* `{c}`" + ("" if math.isnan(PRECISION[c][0]) else f" ({_percent(PRECISION[c][0])})")
+              + f": {PRECISION[c][1]}." for c in used]
     return "\n".join(lines)
 
 
@@ -341,3 +408,69 @@ def write_json(path, records: list[Record]):
     Path
     """
     return atomic_write(path, json.dumps([asdict(r) for r in records], indent=1) + "\n")
+
+
+def read_json(path) -> list[Record]:
+    """Read a report written by :func:`write_json`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    list of Record
+
+    Raises
+    ------
+    ParameterError
+        If the file is not such a report.
+    """
+    from pathlib import Path
+    fields = set(Record.__dataclass_fields__)
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"cannot read the report {str(path)!r}: {exc}") from None
+    if not isinstance(data, list) or not all(isinstance(d, dict) and set(d) == fields for d in data):
+        raise ParameterError(f"{str(path)!r} is not a reproduce report (a JSON list of records with the fields "
+                             f"{sorted(fields)})")
+    return [Record(**d) for d in data]
+
+
+def compare(a: list[Record], b: list[Record]) -> list[str]:
+    """Differences between two reports beyond each key's precision.
+
+    Two reports agree when they have the same keys in the same order, the same
+    status, unit and precision class for each, and values within the key's
+    relative tolerance (the larger of the two reports' tolerances, so that a
+    bisection bracket of either run counts).
+
+    Parameters
+    ----------
+    a, b : list of Record
+
+    Returns
+    -------
+    list of str
+        One line per disagreement (empty: the reports agree).
+    """
+    out = []
+    ka, kb = [r.key for r in a], [r.key for r in b]
+    if ka != kb:
+        out.append(f"keys differ: only in the first {sorted(set(ka) - set(kb))}, only in the second "
+                   f"{sorted(set(kb) - set(ka))}" + ("" if set(ka) != set(kb) else " (order differs)"))
+    rb = {r.key: r for r in b}
+    for x in a:
+        y = rb.get(x.key)
+        if y is None:
+            continue
+        for f in ("status", "unit", "precision"):
+            if getattr(x, f) != getattr(y, f):
+                out.append(f"{x.key}: {f} {getattr(x, f)!r} != {getattr(y, f)!r}")
+        tol = max(x.rel_tol, y.rel_tol)
+        if not math.isclose(x.ours, y.ours, rel_tol=tol, abs_tol=0.0):
+            rel = abs(x.ours - y.ours) / max(abs(x.ours), abs(y.ours))
+            out.append(f"{x.key}: {x.ours!r} != {y.ours!r} (relative difference {rel:.2e} > its precision "
+                       f"{tol:.1e}, {x.precision})")
+    return out
