@@ -12,3 +12,14 @@ Layers (each may import only the layers above it in this list):
 Part I and Part II never import each other; both import only the core.
 """
 __version__ = "0.1.0"
+
+
+def _show_errors_briefly_in_notebooks() -> None:
+    """Inside IPython/Jupyter, show the package's errors as their one-line message and the cell line."""
+    import sys
+    if "IPython" in sys.modules:
+        from .core.notebook_errors import install
+        install()
+
+
+_show_errors_briefly_in_notebooks()

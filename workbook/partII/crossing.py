@@ -16,6 +16,8 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
+from ..core.errors import SimulationError
+
 __all__ = ["first_crossing", "n_sub", "segment_minimum"]
 
 #: Sub-intervals per period of the free oscillation for bracketing.
@@ -48,6 +50,15 @@ def _values(fun, xs) -> list:
     return (r0 * xs[0] + r1 * xs[1] + r2 * xs[2] + r3 * xs[3] + c).tolist()
 
 
+def _brent(f, a: float, b: float, xtol: float, what: str) -> float:
+    """Brent's method on a bracket already checked for a sign change (the simulator's inner loop: no re-check);
+    a failure to converge is a :class:`SimulationError` naming the step, not a scipy traceback."""
+    try:
+        return brentq(f, a, b, xtol=xtol, rtol=8.9e-16)
+    except (RuntimeError, ValueError) as exc:
+        raise SimulationError(f"could not locate {what} inside the step [{a:.9g}, {b:.9g}] s: {exc}") from None
+
+
 def _root(f, a: float, b: float):
     """Root of ``f`` in ``[a, b]``; ``None`` if ``f`` (evaluated exactly) keeps its sign."""
     fa, fb = f(a), f(b)
@@ -57,7 +68,7 @@ def _root(f, a: float, b: float):
         return b
     if (fa > 0) == (fb > 0):
         return None
-    return brentq(f, a, b, xtol=1e-18, rtol=8.9e-16)
+    return _brent(f, a, b, 1e-18, "an event time")
 
 
 class _Exact:
@@ -213,8 +224,8 @@ def _cell_minimum(pf, x0, b, a, c, n=8):
     best = None
     for j in range(n):
         if d[j] < 0 <= d[j + 1]:
-            tm = float(ts[j + 1]) if d[j + 1] == 0 else brentq(dw, float(ts[j]), float(ts[j + 1]),
-                                                                  xtol=1e-16, rtol=8.9e-16)
+            tm = float(ts[j + 1]) if d[j + 1] == 0 else _brent(dw, float(ts[j]), float(ts[j + 1]), 1e-16,
+                                                                  "a minimum of omega1")
             v = w(tm)
             if best is None or v < best[0]:
                 best = (v, tm)

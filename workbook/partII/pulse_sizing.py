@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import math
 
-from scipy.optimize import brentq
 
 from ..core.errors import ParameterError
+from ..core.roots import bracketed_root
 from ..core.validate import check_positive
 from .params import TwoMassParameters
 
@@ -151,7 +151,9 @@ def plan_pulse(distance: float, tau: float, params: TwoMassParameters, T: float,
     if reach(ub, n) >= d or reach(p.Umax, n) <= d:
         U = ub if reach(ub, n) >= d else p.Umax
     else:
-        U = brentq(lambda v: reach(v, n) - d, ub, p.Umax, xtol=1e-12 * p.Umax)
+        U = bracketed_root(lambda v: reach(v, n) - d, ub, p.Umax, xtol=1e-12 * p.Umax,
+                           what=f"pulse amplitude for distance = {d:g} rad in {n} samples of T = {T:g} s "
+                                f"(tau = {tau:g} N m, sizing {sizing!r})")
     return n, U, reach(U, n)
 
 
