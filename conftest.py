@@ -45,6 +45,7 @@ def _children(pid: int) -> list[tuple[int, str]]:
 _GROUPS = (("notebooks/", "notebooks under nbval"), ("tests/test_browser", "browser (JupyterLab, Chromium)"),
            ("tests/test_book", "book (offline site)"), ("tests/test_nbgrader", "nbgrader course kit"),
            ("tests/test_hub", "JupyterHub, 3 users"), ("tests/test_wheel", "wheel install"),
+           ("tests/test_blas_kernels", "other BLAS kernels and thread counts"),
            ("tests/test_properties", "property-based"), ("tests/", "unit and integration"))
 _GROUP_TIMES: dict = {}
 
@@ -62,6 +63,8 @@ def pytest_terminal_summary(terminalreporter):
     for group, seconds in sorted(_GROUP_TIMES.items(), key=lambda kv: -kv[1]):
         tr.write_line(f"{seconds:7.1f} s  {group}")
     tr.write_line(f"{sum(_GROUP_TIMES.values()):7.1f} s  in all")
+    from blas_kernels import corename      # tests/blas_kernels.py: which machine's arithmetic this run had
+    tr.write_line(f"BLAS kernel: {corename()} ({os.environ.get('OPENBLAS_NUM_THREADS', 'default')} thread(s))")
 
 
 def _xdist_controller(config) -> bool:

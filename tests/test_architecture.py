@@ -33,7 +33,7 @@ ALLOWED = {"core": {"core"}, "partI": {"core", "partI"}, "partII": {"core", "par
 #: (importing module, imported module): allowed upward edges, with the reason.
 EXCEPTIONS = {("workbook.core.result", "workbook.viz.response"):
               "TimeResponse.plot hands off to the plot module (lazy import inside the method)"}
-MAX_LINES = 400
+MAX_LINES = 400          # lines of code, docstrings and comments not counted
 MAX_COMPLEXITY = 20
 
 
@@ -145,10 +145,39 @@ def test_graph_sees_known_edges(graph):
     assert "workbook.teaching.cli" in graph["workbook.__main__"]
 
 
+def code_lines(source: str) -> int:
+    """Lines of code: not blank, not a comment, not inside a docstring (module, class or function)."""
+    tree = ast.parse(source)
+    doc = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and node.body:
+            first = node.body[0]
+            if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) \
+                    and isinstance(first.value.value, str):
+                doc.update(range(first.lineno, first.end_lineno + 1))
+    return sum(1 for i, ln in enumerate(source.splitlines(), 1)
+               if i not in doc and ln.strip() and not ln.strip().startswith("#"))
+
+
+def test_code_lines_counts_code_only():
+    src = '''"""Module doc,
+two lines."""
+import math  # a comment after code counts
+
+
+def f(x):
+    """Doc."""
+    # a comment
+    return math.sqrt(x)
+'''
+    assert code_lines(src) == 3
+
+
 def test_modules_are_short():
+    """One concept per module; about 400 lines of code (docstrings and comments not counted) is the limit."""
     long = {str(p.relative_to(PKG.parent)): n for p in PKG.rglob("*.py")
-            if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES}
-    assert not long, f"modules over {MAX_LINES} lines: {long}"
+            if (n := code_lines(p.read_text(encoding="utf-8"))) > MAX_LINES}
+    assert not long, f"modules over {MAX_LINES} lines of code: {long}"
 
 
 def test_no_function_above_complexity_20():

@@ -60,7 +60,7 @@ def short_traceback(etype: type, value: BaseException, tb) -> list[str]:
     return lines
 
 
-def _handler(shell, etype, value, tb, tb_offset=None):
+def _handler(shell, etype, value, tb, **_ipython_options):   # IPython also passes tb_offset
     # IPython's run_code discards what a custom handler returns: show it here, as an error output
     # (ipykernel's _showtraceback sends it to the front end like any traceback).
     stb = short_traceback(etype, value, tb)
