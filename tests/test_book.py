@@ -78,16 +78,21 @@ def test_progress_per_notebook_and_total(tmp_path, capsys):
 
 
 def test_notebook_timeout_stops_the_kernel(tmp_path):
-    from workbook.teaching.book import NotebookTimeout
+    import time
+    from workbook.teaching.book import BookBuildError
     slow = tmp_path / "slow.ipynb"
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("import time\ntime.sleep(60)")])
     nbformat.write(nb, slow)
     old = tmp_path / "site"
     old.mkdir()
     (old / "slow.html").write_text("old page")
-    with pytest.raises(NotebookTimeout, match="within 10 s"):
+    t0 = time.perf_counter()
+    with pytest.raises(BookBuildError, match=r"1 of 1 notebooks failed: slow \(notebook time limit 10 s\)") as err:
         build_book(old, notebooks=[slow], timeout=60, notebook_timeout=10, verbose=False)
-    assert (old / "slow.html").read_text() == "old page"       # nothing half-written
+    assert time.perf_counter() - t0 < 40                          # not the 60 s of the cell
+    assert [pg.failed for pg in err.value.pages] == ["notebook time limit 10 s"]
+    text = (old / "slow.html").read_text(encoding="utf-8")        # replaced by a page that says so
+    assert "This notebook failed to build" in text and "Cell 1 (<code>import time</code>)" in text
 
 
 def test_bad_workers_and_notebook_timeout():
@@ -96,14 +101,3 @@ def test_bad_workers_and_notebook_timeout():
         build_book("unused", notebooks=nb, workers=0)
     with pytest.raises(ValueError, match="notebook_timeout"):
         build_book("unused", notebooks=nb, notebook_timeout=True)
-
-
-def test_a_failing_notebook_stops_the_book(tmp_path):
-    from nbclient.exceptions import CellExecutionError
-    bad = tmp_path / "bad.ipynb"
-    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1 / 0")]), bad)
-    slow = tmp_path / "slow.ipynb"
-    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("import time\ntime.sleep(60)")]), slow)
-    with pytest.raises(CellExecutionError, match="ZeroDivisionError"):
-        build_book(tmp_path / "site", notebooks=[slow, bad], timeout=120, verbose=False, workers=2)
-    assert not (tmp_path / "site" / "index.html").exists()

@@ -176,7 +176,6 @@ _FAILED = """<div role="alert" style="font-family:sans-serif;margin:12px;padding
 background:#fdeef0"><h2>This notebook failed to build</h2><p>{where}: <strong>{reason}</strong>. Below are the
 outputs of the cells that ran before it.</p><pre style="white-space:pre-wrap">{detail}</pre></div>"""
 _ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
-
 _ENV = {"WORKBOOK_ANIMATION_MODE": "static", "MPLBACKEND": "module://matplotlib_inline.backend_inline",
         "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
 _TIMES = ".book-times.json"
@@ -199,7 +198,7 @@ class _Progress:
         self.total, self.usual, self.log, self.done, self.running = total, usual, log, 0, {}
 
     def _state(self) -> str:
-        names = ", ".join(Path(n).stem for n in self.running)
+        names = ", ".join(sorted(Path(n).stem for n in self.running))
         return f"   [{'running: ' + names + '; ' if names else ''}{self.done} of {self.total} done]"
 
     def start(self, path: Path):
@@ -215,16 +214,21 @@ class _Progress:
 
     async def watch(self, tick: float = 0.5):
         """Report each notebook that runs much longer than usual, until cancelled."""
-        due = {}                                     # (name, start) -> elapsed time of the next report
+        due = {}                                     # name -> elapsed time (s) of its next report
         while True:
             await asyncio.sleep(tick)
             for name, t0 in list(self.running.items()):
                 usual, elapsed = self.usual.get(name), time.perf_counter() - t0
                 first = max(SLOW_FACTOR * usual, SLOW_MIN_S) if usual else SLOW_UNKNOWN_S
-                if elapsed >= due.setdefault((name, t0), first):
+                if elapsed >= due.setdefault(name, first):
                     self.log(f"still running: {Path(name).stem} after {elapsed:.0f} s"
                              + (f" (usually {usual:.0f} s)" if usual else ""))
-                    due[name, t0] = elapsed + SLOW_REPEAT_S
+                    due[name] = elapsed + SLOW_REPEAT_S
+
+
+def _shift(text: str) -> str:
+    """``In[n]`` of a traceback as ``In[n - 1]``: the numbers of the page, where the set-up cell does not count."""
+    return re.sub(r"In\[(\d+)\](?=(?:\x1b\[[0-9;]*m)*, line \d)", lambda m: f"In[{int(m.group(1)) - 1}]", text)
 
 
 def _failure(exc: Exception, nb, at, kept: list, cell_timeout, notebook_timeout) -> NotebookFailure:
@@ -238,8 +242,8 @@ def _failure(exc: Exception, nb, at, kept: list, cell_timeout, notebook_timeout)
                       type(exc), f"{type(exc).__name__}: {exc}")
     reason = (reason.strip().splitlines() or [""])[0]
     lines = [ln for ln in nb.cells[at].source.splitlines() if ln.strip()] if at else []
-    return NotebookFailure(reason if len(reason) <= 120 else reason[:119] + "…", kept[at - 1] + 1 if at else None,
-                           lines[0].strip() if lines else "", _ANSI.sub("", str(exc)).strip())
+    return NotebookFailure(reason if len(reason) <= 120 else reason[:117] + "...", kept[at - 1] + 1 if at else None,
+                           lines[0].strip() if lines else "", _shift(_ANSI.sub("", str(exc)).strip()))
 
 
 async def _run(nb, path: Path, cell_timeout: int, notebook_timeout: float, at: list):
@@ -248,8 +252,9 @@ async def _run(nb, path: Path, cell_timeout: int, notebook_timeout: float, at: l
     # Unix sockets, not TCP: a port picked for the kernel can be taken by another kernel first.
     with tempfile.TemporaryDirectory(prefix="workbook-book-") as sockets:
         config = Config({"KernelManager": {"transport": "ipc", "ip": str(Path(sockets) / "kernel")}})
+        # "immediate": a kernel stopped in a busy cell (a time limit) is killed, not left to print a traceback.
         client = NotebookClient(nb, timeout=cell_timeout, kernel_name="python3", config=config,
-                                resources={"metadata": {"path": str(path.parent)}},
+                                resources={"metadata": {"path": str(path.parent)}}, shutdown_kernel="immediate",
                                 on_cell_execute=lambda cell, cell_index: at.__setitem__(0, cell_index))
         run = asyncio.ensure_future(client.async_execute())
         try:
@@ -288,6 +293,8 @@ async def _execute_one(path: Path, cell_timeout: int, notebook_timeout: float, s
             for item in [cell, *cell.get("outputs", [])]:
                 if item.get("execution_count"):
                     item["execution_count"] -= 1
+                if item.get("output_type") == "error":  # only in the failed cell (errors are not allowed)
+                    item["traceback"] = [_shift(t) for t in item["traceback"]]
         sec = time.perf_counter() - t0
         progress.end(path, sec, failure)
         return nb, sec, failure
@@ -387,6 +394,12 @@ def _page_html(exporter, nb, title: str, nav: str, failure) -> tuple[str, int]:
     return re.sub(r"(<body[^>]*>)", lambda m: m.group(1) + nav, body, count=1), n_img
 
 
+def _index_items(pages: list) -> str:
+    return "\n".join(f'<li><a href="{html.escape(pg.href)}">{html.escape(pg.title)}</a>'
+                     + (f' <strong>(failed: {html.escape(pg.failed)})</strong>' if pg.failed else "") + "</li>"
+                     for pg in pages)
+
+
 def build_book(out, notebooks=None, timeout: int = 300, book_title: str | None = None,
                verbose: bool = True, workers: int = 2, notebook_timeout: int = 900) -> list[Page]:
     """Execute notebooks and write the static, offline HTML site to ``out``.
@@ -448,10 +461,7 @@ def build_book(out, notebooks=None, timeout: int = 300, book_title: str | None =
         pages.append(Page(p, links[i][0], titles[i], sec, n_img, failure.reason if failure else None))
         log(f"{links[i][0]}: {titles[i]} ({sec:.1f} s, {n_img} images{', FAILED' if failure else ''})")
     book_title = book_title or "Motion control under friction and damping uncertainty"
-    items = "\n".join(f'<li><a href="{html.escape(pg.href)}">{html.escape(pg.title)}</a>'
-                      + (f' <strong>(failed: {html.escape(pg.failed)})</strong>' if pg.failed else "") + "</li>"
-                      for pg in pages)
-    atomic_write(out / "index.html", _INDEX.format(title=html.escape(book_title), items=items))
+    atomic_write(out / "index.html", _INDEX.format(title=html.escape(book_title), items=_index_items(pages)))
     atomic_write(out / _TIMES, json.dumps({**_read_times(out), **{pg.source.name: round(pg.seconds, 2)
                                                                    for pg in pages if not pg.failed}}, indent=1))
     log(f"book: {len(pages)} pages in {time.perf_counter() - t_start:.1f} s "

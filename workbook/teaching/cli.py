@@ -100,7 +100,7 @@ def _cmd_animations(args) -> int:
 
 
 def _cmd_book(args) -> int:
-    from .book import build_book, list_notebooks
+    from .book import BookBuildError, build_book, list_notebooks
     nbs = list_notebooks()
     prefixes = _names(args.only, "--only")
     if prefixes:
@@ -108,8 +108,14 @@ def _cmd_book(args) -> int:
         if not nbs:
             raise ParameterError(f"--only matched no notebook (prefixes {prefixes})")
     out = _out_dir(args.out)
-    pages = build_book(out, notebooks=nbs, timeout=args.timeout, workers=args.workers,
-                       notebook_timeout=args.notebook_timeout)
+    try:
+        pages = build_book(out, notebooks=nbs, timeout=args.timeout, workers=args.workers,
+                           notebook_timeout=args.notebook_timeout)
+    except BookBuildError as exc:          # every page is written, the failed ones show their error
+        n_failed = sum(1 for pg in exc.pages if pg.failed)
+        print(f"wrote {len(exc.pages)} pages ({n_failed} of them failed) and index.html to {args.out}")
+        print(f"book: {exc}", file=sys.stderr)
+        return 1
     print(f"wrote {len(pages)} pages and index.html to {args.out}")
     return 0
 
