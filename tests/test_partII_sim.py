@@ -59,6 +59,46 @@ def test_friction_law_cases():
     assert law.torque(0.0, -2.5) == -2.0          # breakaway (|u_sum| > fs)
 
 
+def test_friction_law_decisions_agree_with_its_torque():
+    """mode, breakaway, at_stop, drive and sliding_torque are one law with torque (eq. (2))."""
+    from workbook.partII import SLIP_NEG, SLIP_POS, STICK
+    law = FrictionLaw(1.0, 2.0)
+    rng = np.random.default_rng(3)
+    for w, s in zip(rng.choice([-0.5, 0.0, 0.5], 200), rng.uniform(-4.0, 4.0, 200)):
+        m = law.mode(w, s)
+        if m == STICK:
+            assert w == 0 and abs(s) <= 2.0 and law.torque(w, s) == s
+        elif w != 0:
+            assert law.torque(w, s) == law.sliding_torque(m) and m == np.sign(w)
+        else:
+            assert m == np.sign(s) and abs(s) > 2.0 and law.torque(w, s) == 2.0 * m   # breakaway
+        assert law.drive(m, 3.0) == (0.0 if m == STICK else 3.0 - law.sliding_torque(m))
+    assert law.at_stop(SLIP_POS, 1.9) == STICK and law.at_stop(SLIP_POS, -2.1) == SLIP_NEG
+    assert law.at_stop(SLIP_NEG, 2.1) == SLIP_POS and law.at_stop(SLIP_NEG, -2.1) == SLIP_NEG   # grazing
+    modes = np.array([SLIP_POS, STICK, SLIP_NEG])
+    np.testing.assert_array_equal(law.drive(modes, np.array([3.0, 3.0, 3.0])), [2.0, 0.0, 4.0])
+
+
+def test_the_exact_simulator_obeys_the_friction_law_object(params):
+    """Changing the law object alone changes what the simulator computes (one source of eq. (2)):
+    a law whose forward break-away level is lower breaks away at that level."""
+    from workbook.partII import simulate_stickslip
+
+    class LowForwardBreakaway(FrictionLaw):
+        @property
+        def breakaway_levels(self):
+            return -self.fs, 0.5 * (self.fc + self.fs)
+
+    u = np.linspace(0.0, params.Umax, 400)            # slow ramp from rest, 1 ms steps
+    for law, level in ((None, params.fs), (LowForwardBreakaway(params.fc, params.fs), 0.5 * (params.fc + params.fs))):
+        pl = params.plant()
+        if law is not None:
+            pl.friction = law
+        first = simulate_stickslip(pl, u, 1e-3).events[0]
+        step = u[1] - u[0]
+        assert first.kind == "breakaway+" and level < first.u_sum <= level + step, (first, level)
+
+
 def test_pwc_papwc_consistent():
     J, fc, U, T = 1e-4, 4e-4, 4e-3, 1e-3
     w = pwc_pulse_width(0.3, U, J, fc)
@@ -192,7 +232,7 @@ def test_modal_propagation_matches_expm(params, which):
 
 
 def test_modal_scalar_functional_matches_states(params):
-    from workbook.partII.flows import drive, flows
+    from workbook.partII.flows import flows
     pl = params.plant(k=0.9 * params.k)
     pf = flows(pl)
     r = np.array([0.3, -0.2, 0.1, 0.5])
@@ -201,7 +241,7 @@ def test_modal_scalar_functional_matches_states(params):
         x = x0.copy()
         if mode == STICK:
             x[2] = 0.0
-        b = drive(pl, mode, 2e-3)
+        b = pl.friction.drive(mode, 2e-3)
         f = pf.by_mode[mode].functional(r, 0.7, x, b)
         taus = np.r_[0.0, 1e-7, 3e-3, 0.4, 1.1]
         ref = r @ _expm_states(pl, mode, x, 2e-3, taus) + 0.7
@@ -238,7 +278,7 @@ def test_critically_damped_plant_falls_back_to_expm(params):
 
 
 def test_expm_fallback_agrees_with_the_modal_flow(params):
-    from workbook.partII.flows import drive, flows
+    from workbook.partII.flows import flows
     from workbook.partII.modal import ExpmFlow
     pl = params.plant(beta=1e-4, c1=2e-5, c2=1e-5)
     rng = np.random.default_rng(3)
@@ -246,7 +286,7 @@ def test_expm_fallback_agrees_with_the_modal_flow(params):
         slow, fast = ExpmFlow(A, B, stick=mode == STICK), flows(pl).by_mode[mode]
         X = rng.normal(size=(4, 6)) * [[1], [1], [10], [10]]
         X[2] *= mode != STICK
-        b = np.array([drive(pl, mode, v) for v in rng.uniform(-4e-3, 4e-3, 6)])
+        b = np.array([pl.friction.drive(mode, v) for v in rng.uniform(-4e-3, 4e-3, 6)])
         tau = rng.uniform(0, 1, 6)
         assert np.allclose(slow.states(X, b, tau), fast.states(X, b, tau), rtol=0, atol=1e-12 * np.abs(X).max())
         f, g = slow.functional([1.0, 2.0, 3.0, 4.0], 0.5, X[:, 0], b[0]), fast.functional(

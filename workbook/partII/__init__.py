@@ -3,8 +3,7 @@
 R. Kased and T. Singh (University at Buffalo). Modules, one concept each:
 
 - :mod:`~workbook.partII.params`       the parameter set (Table I, our reading)
-- :mod:`~workbook.partII.friction`     friction law (2); rigid-body PWC/PAPWC and the time bound
-- :mod:`~workbook.partII.modes`        slip+, slip-, stick
+- :mod:`~workbook.partII.friction`     friction law (2) and its modes (slip+, slip-, stick); rigid-body PWC/PAPWC and the time bound
 - :mod:`~workbook.partII.plant`        the two-mass plant, eq. (1)
 - :mod:`~workbook.partII.modal`        closed-form (modal) flow of each mode, decomposed once per plant
 - :mod:`~workbook.partII.flows`        the flows of a plant's modes, cached, and its event functionals
@@ -32,10 +31,9 @@ R. Kased and T. Singh (University at Buffalo). Modules, one concept each:
 """
 from .export import decimate, read_profile_csv, write_profile_csv
 from .formulation import SPARSE_BLOCK, LiftedLP, lifted_lp
-from .friction import (FrictionLaw, RigidBound, papwc_pulse, pwc_pulse_width, rigid_body_min_time,
-                       rigid_pulse_displacement)
+from .friction import (MODE_NAMES, SLIP_NEG, SLIP_POS, STICK, FrictionLaw, RigidBound, papwc_pulse,
+                       pwc_pulse_width, rigid_body_min_time, rigid_pulse_displacement)
 from .model import DESIGNS, DesignModel, design_model, discretize, predict_states
-from .modes import MODE_NAMES, SLIP_NEG, SLIP_POS, STICK
 from .params import TwoMassParameters, load_two_mass
 from .plant import TwoMassFriction
 from .reference import residual_vibration, simulate_timestepping

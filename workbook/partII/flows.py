@@ -11,32 +11,13 @@ import math
 
 import numpy as np
 
+from .friction import SLIP_NEG, SLIP_POS, STICK
 from .modal import ExpmFlow, ModalFlow
-from .modes import SLIP_NEG, SLIP_POS, STICK
 
-__all__ = ["PlantFlows", "flows", "drive"]
+__all__ = ["PlantFlows", "flows"]
 
 #: Largest condition number of the eigenvector matrix for the closed form (else the expm fallback).
 MAX_COND = 1e6
-
-
-def drive(plant, mode: int, u: float) -> float:
-    """Scalar drive ``b`` of a mode (N m): ``u - mode fc`` when slipping, 0 when stuck.
-
-    Parameters
-    ----------
-    plant : TwoMassFriction
-    mode : int
-        ``SLIP_POS``, ``SLIP_NEG`` or ``STICK``.
-    u : float
-        Input torque (N m).
-
-    Returns
-    -------
-    float
-        The torque on mass 1 besides spring and damping (N m).
-    """
-    return 0.0 if mode == STICK else float(u) - mode * plant.fc
 
 
 class PlantFlows:
@@ -89,7 +70,7 @@ class PlantFlows:
         #: per slip mode m: weights of g = m omega1 and of dg/dt = m (A x)[2] (+ m b / J1)
         self.slip_rows = {m: (tuple(m * v for v in self.e_omega1), tuple(m * v for v in self.r_domega1))
                           for m in (SLIP_POS, SLIP_NEG)}
-        #: weights of g1 = fs - u_sum (breakaway forwards) and of its time derivative while stuck
+        #: weights of g1 = upper level - u_sum (breakaway forwards) and of its time derivative while stuck
         self.stick_rows_neg = (tuple(-v for v in self.r_usum), tuple(-v for v in self.r_dusum_stick))
         self.inv_J1 = 1.0 / plant.J1
         self.period = 2 * math.pi / max(wn, 1e-12)

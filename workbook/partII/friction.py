@@ -14,6 +14,16 @@ where ``u_sum`` is the net torque on mass 1 without friction (input plus
 spring). The paper writes ``u_sum > f_s`` in the second case; it must be
 ``|u_sum| > f_s`` (breakaway in either direction).
 
+:class:`FrictionLaw` is the one source of this law: its modes (slip+, slip-,
+stick), the drive of each mode, break-away, what happens when mass 1 stops,
+and the break-away levels that the stuck mode's events are zeros of. The
+exact simulator (:mod:`~workbook.partII.stickslip`), the plant's right-hand
+side and modes (:mod:`~workbook.partII.plant`), the flows and the simulation
+result all ask it; only the fine-step reference
+(:func:`~workbook.partII.reference.simulate_timestepping`) codes the law inline,
+on purpose, as the independent check. The LP's model is the slip+ mode
+throughout (friction ``+fc``: :meth:`FrictionLaw.drive` of ``SLIP_POS``).
+
 The rigid-body functions give the Pulse Width Control (PWC, Yang & Tomizuka)
 and Pulse Amplitude Pulse Width Control (PAPWC, van de Wijdeven & Singh)
 pulses and the minimum-time lower bound used by the LP bisection.
@@ -28,8 +38,15 @@ import numpy as np
 from ..core.errors import ParameterError
 from ..core.validate import check_positive, finite_result
 
-__all__ = ["FrictionLaw", "rigid_pulse_displacement", "pwc_pulse_width", "papwc_pulse",
-           "RigidBound", "rigid_body_min_time"]
+__all__ = ["SLIP_POS", "SLIP_NEG", "STICK", "MODE_NAMES", "FrictionLaw", "rigid_pulse_displacement",
+           "pwc_pulse_width", "papwc_pulse", "RigidBound", "rigid_body_min_time"]
+
+#: The modes of mass 1: ``omega1 > 0``, friction ``+fc``; ``omega1 < 0``, friction ``-fc``;
+#: ``omega1 = 0``, held by stiction. (``STICK = 0``, so ``mode * fc`` is the sliding torque of every mode.)
+SLIP_POS, SLIP_NEG, STICK = 1, -1, 0
+#: Names of the modes, for legends and mode histories.
+MODE_NAMES = {SLIP_POS: "slip+", SLIP_NEG: "slip-", STICK: "stick"}
+
 
 @dataclass(frozen=True)
 class FrictionLaw:
@@ -80,6 +97,103 @@ class FrictionLaw:
                        np.where(np.abs(s) > self.fs, self.fs * np.sign(s),  # breakaway
                                 s))                                          # stuck
         return float(out) if out.ndim == 0 else out
+
+    def mode(self, omega1: float, u_sum: float) -> int:
+        """Mode of mass 1 at velocity ``omega1`` (rad/s) under net torque ``u_sum`` (N m), eq. (2).
+
+        Parameters
+        ----------
+        omega1 : float
+            Velocity of mass 1 (rad/s); exactly 0 means at rest.
+        u_sum : float
+            Net torque on mass 1 without friction (N m).
+
+        Returns
+        -------
+        int
+            ``SLIP_POS``, ``SLIP_NEG`` or ``STICK``.
+        """
+        if omega1 > 0:
+            return SLIP_POS
+        if omega1 < 0:
+            return SLIP_NEG
+        return self.breakaway(u_sum)
+
+    def breakaway(self, u_sum: float) -> int:
+        """The slip mode a resting mass 1 breaks away into, or ``STICK`` while ``|u_sum| <= fs``.
+
+        Parameters
+        ----------
+        u_sum : float
+            Net torque on mass 1 without friction (N m).
+
+        Returns
+        -------
+        int
+            ``SLIP_POS`` above ``+fs``, ``SLIP_NEG`` below ``-fs``, else ``STICK``.
+        """
+        lo, hi = self.breakaway_levels
+        if u_sum > hi:
+            return SLIP_POS
+        if u_sum < lo:
+            return SLIP_NEG
+        return STICK
+
+    @property
+    def breakaway_levels(self) -> tuple[float, float]:
+        """``(lower, upper)``: the net torques (N m) at which a stuck mass 1 breaks away, ``(-fs, +fs)``."""
+        return -self.fs, self.fs
+
+    def at_stop(self, mode: int, u_sum: float) -> int:
+        """Mode after ``omega1`` reaches 0 in a slip ``mode`` under net torque ``u_sum`` (N m).
+
+        Parameters
+        ----------
+        mode : int
+            The slip mode that ends (``SLIP_POS`` or ``SLIP_NEG``).
+        u_sum : float
+            Net torque on mass 1 at the stop (N m).
+
+        Returns
+        -------
+        int
+            ``STICK`` (held by stiction), ``-mode`` (the motion reverses) or
+            ``mode`` (grazing: the net torque keeps it slipping the same way).
+        """
+        return self.breakaway(u_sum)
+
+    def drive(self, mode, u):
+        """Torque on mass 1 besides spring and damping (N m): ``u - mode fc`` slipping, 0 stuck.
+
+        Parameters
+        ----------
+        mode : int or array_like of int
+            ``SLIP_POS``, ``SLIP_NEG`` or ``STICK``.
+        u : float or array_like
+            Input torque (N m); broadcasts with ``mode``.
+
+        Returns
+        -------
+        float or ndarray
+            A float for a scalar ``mode`` (the simulator's inner loop), else an array.
+        """
+        if isinstance(mode, (int, np.integer)):
+            return 0.0 if mode == STICK else float(u) - mode * self.fc
+        mode = np.asarray(mode)
+        return np.where(mode == STICK, 0.0, np.asarray(u, dtype=float) - mode * self.fc)
+
+    def sliding_torque(self, mode):
+        """Friction torque while slipping in ``mode`` (N m): ``mode fc`` (0 for ``STICK``, where none slides).
+
+        Parameters
+        ----------
+        mode : int or array_like of int
+
+        Returns
+        -------
+        float or ndarray
+        """
+        return mode * self.fc
 
 @finite_result
 def rigid_pulse_displacement(width: float, amplitude: float, J: float, fc: float) -> float:

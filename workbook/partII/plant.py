@@ -7,10 +7,8 @@ import numpy as np
 
 from ..core.plant import Plant
 from ..core.validate import check_finite_array, check_positive
-from .friction import FrictionLaw
-
-from .flows import drive, flows
-from .modes import SLIP_NEG, SLIP_POS, STICK
+from .flows import flows
+from .friction import STICK, FrictionLaw
 from .stickslip import simulate_stickslip
 
 __all__ = ["TwoMassFriction"]
@@ -152,14 +150,7 @@ class TwoMassFriction(Plant):
         int
             ``SLIP_POS``, ``SLIP_NEG`` or ``STICK``.
         """
-        if x[2] > 0:
-            return SLIP_POS
-        if x[2] < 0:
-            return SLIP_NEG
-        s = self.u_sum(x, u)
-        if abs(s) > self.fs:
-            return SLIP_POS if s > 0 else SLIP_NEG
-        return STICK
+        return self.friction.mode(x[2], self.u_sum(x, u))
 
     def rhs(self, t, x, u):
         """Right-hand side of eq. (1) with the friction law (2).
@@ -201,7 +192,7 @@ class TwoMassFriction(Plant):
         """
         if mode == STICK:
             return self.A_stick, np.zeros(4)
-        return self.A, self.B * (u - mode * self.fc)
+        return self.A, self.B * self.friction.drive(mode, u)
 
     def propagate(self, mode: int, x, u: float, tau):
         """Exact state(s) after ``tau`` seconds in ``mode`` (closed-form modal flow).
@@ -223,7 +214,7 @@ class TwoMassFriction(Plant):
             Shape ``(4,)`` for a scalar ``tau``, ``(4, len(tau))`` for a 1-D array.
         """
         flow = flows(self).by_mode[mode]
-        return flow.states(np.asarray(x, dtype=float), drive(self, mode, u), np.asarray(tau, dtype=float))
+        return flow.states(np.asarray(x, dtype=float), self.friction.drive(mode, u), np.asarray(tau, dtype=float))
 
     def transition(self, mode: int, u: float, h: float):
         """``(Phi, gamma)`` with ``x(h) = Phi x(0) + gamma`` in ``mode`` under input ``u`` (cached).
@@ -243,7 +234,7 @@ class TwoMassFriction(Plant):
         gamma : ndarray, shape (4,)
         """
         Phi, Gam = flows(self).by_mode[mode].transition(h)
-        return Phi, Gam * drive(self, mode, u)
+        return Phi, Gam * self.friction.drive(mode, u)
 
     def grid(self, mode: int, x, u: float, h: float, n: int) -> np.ndarray:
         """Exact states at ``tau = j h / n``, ``j = 0..n``, shape ``(4, n + 1)``.
@@ -265,7 +256,7 @@ class TwoMassFriction(Plant):
         -------
         ndarray, shape (4, n + 1)
         """
-        return flows(self).by_mode[mode].grid(np.asarray(x, dtype=float), drive(self, mode, u), h, n)
+        return flows(self).by_mode[mode].grid(np.asarray(x, dtype=float), self.friction.drive(mode, u), h, n)
 
     def step(self, t, x, u, dt):
         """State after holding an input: exact, with stick-slip events.

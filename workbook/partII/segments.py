@@ -16,7 +16,7 @@ from ..core.errors import ParameterError
 from ..core.result import TimeResponse
 from .crossing import segment_minimum
 from .flows import flows
-from .modes import MODE_NAMES, SLIP_POS, STICK
+from .friction import MODE_NAMES, SLIP_POS, STICK
 
 __all__ = ["Event", "StickSlipResult"]
 
@@ -179,8 +179,7 @@ class StickSlipResult(TimeResponse):
         ndarray
             ``u - mode fc`` when slipping, 0 when stuck (N m), one per segment.
         """
-        slip = self.seg_mode != STICK
-        return np.where(slip, self.seg_u - self.seg_mode * self.plant.fc, 0.0)
+        return self.plant.friction.drive(self.seg_mode, self.seg_u)
 
     def evaluate(self, t) -> np.ndarray:
         """Exact states at times ``t`` (s).
@@ -251,5 +250,5 @@ class StickSlipResult(TimeResponse):
         x_end = np.column_stack([self.seg_x0[:, 1:], self.final_state[:, None]])
         dth = x_end[0] - self.seg_x0[0]
         w_in = np.cumsum(self.seg_u * dth)
-        w_fr = np.cumsum(np.where(self.seg_mode != STICK, p.fc * np.abs(dth), 0.0))
+        w_fr = np.cumsum(np.abs(p.friction.sliding_torque(self.seg_mode) * dth))
         return p.energy(x_end) - p.energy(self.seg_x0[:, 0]) - w_in + w_fr

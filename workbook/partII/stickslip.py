@@ -29,16 +29,16 @@ import numpy as np
 from ..core.validate import check_finite_array, check_positive
 from ..core.errors import ParameterError, ParameterTypeError, SimulationError
 from .crossing import first_crossing, n_sub
-from .flows import drive, flows
-from .modes import SLIP_NEG, SLIP_POS, STICK
+from .flows import flows
+from .friction import SLIP_NEG, SLIP_POS, STICK
 from .segments import Event, StickSlipResult
 
 __all__ = ["Event", "StickSlipResult", "simulate_stickslip"]
 
 
-def _breakaway(s: float) -> tuple[int, str]:
-    """New slip mode and event kind of a breakaway with net torque ``s``."""
-    return (SLIP_POS, "breakaway+") if s > 0 else (SLIP_NEG, "breakaway-")
+def _breakaway_kind(mode: int) -> str:
+    """Event kind of a breakaway into slip ``mode``."""
+    return "breakaway+" if mode == SLIP_POS else "breakaway-"
 
 
 class _Run:
@@ -68,16 +68,17 @@ class _Run:
 def _next_event(run, mode, x, uk, h):
     """``(tau, new mode, state at h)``: the first event within ``h`` s, ``tau = None`` if none."""
     pf, p = run.pf, run.plant
-    flow, b = pf.by_mode[mode], drive(p, mode, uk)
+    flow, b = pf.by_mode[mode], p.friction.drive(mode, uk)
     xs = flow.grid(x, b, h, n_sub(h, pf.period))
     if mode != STICK:   # omega1 reaches 0: g = mode omega1, dg/dt = mode (A x + B b)[2]
         rg, rdg = pf.slip_rows[mode]
         return first_crossing(flow, x, b, h, xs, (rg, 0.0), (rdg, mode * b * pf.inv_J1)), None, xs[:, -1]
-    # stuck: u_sum reaches +fs (g1 = fs - u_sum) or -fs (g2 = fs + u_sum), eq. (2)
-    fs, r, dr = p.fs, pf.r_usum, pf.r_dusum_stick
+    # stuck: u_sum reaches the upper break-away level (g1 = upper - u_sum) or the lower one
+    # (g2 = u_sum - lower), eq. (2)
+    (lower, upper), r, dr = p.friction.breakaway_levels, pf.r_usum, pf.r_dusum_stick
     neg_r, neg_dr = pf.stick_rows_neg
-    c1 = first_crossing(flow, x, b, h, xs, (neg_r, fs - uk), (neg_dr, 0.0))
-    c2 = first_crossing(flow, x, b, h, xs, (r, fs + uk), (dr, 0.0))
+    c1 = first_crossing(flow, x, b, h, xs, (neg_r, upper - uk), (neg_dr, 0.0))
+    c2 = first_crossing(flow, x, b, h, xs, (r, uk - lower), (dr, 0.0))
     cands = [(c, s) for c, s in ((c1, SLIP_POS), (c2, SLIP_NEG)) if c is not None]
     tau, new = min(cands) if cands else (None, None)
     return tau, new, xs[:, -1]
@@ -87,32 +88,32 @@ def _switch(run, mode, new, t, x_ev, uk) -> int:
     """Record the event at ``t`` (state ``x_ev``, updated) and return the new mode."""
     p = run.plant
     if mode == STICK:
-        run.event(t, "breakaway+" if new > 0 else "breakaway-", x_ev, p.u_sum(x_ev, uk))
+        run.event(t, _breakaway_kind(new), x_ev, p.u_sum(x_ev, uk))
         return new
     x_ev[2] = 0.0  # omega1 = 0 exactly at the event
     s = p.u_sum(x_ev, uk)
-    if abs(s) <= p.fs:
+    after = p.friction.at_stop(mode, s)
+    if after == STICK:
         run.event(t, "stick", x_ev, s)
-        return STICK
-    if s * mode < 0:
+    elif after == -mode:
         run.event(t, "reversal+" if mode < 0 else "reversal-", x_ev, s)
-        return -mode
-    return mode  # numerically grazing: keep slipping
+    return after  # the same mode: numerically grazing, keep slipping
 
 
 def _hold(run, mode, x, t, te, uk, max_events):
     """Advance over one hold interval ``[t, te]`` with input ``uk``; ``(mode, x)`` at ``te``."""
     p = run.plant
-    if mode == STICK and abs(p.u_sum(x, uk)) > p.fs:  # breakaway at an input change
+    if mode == STICK:                                  # breakaway at an input change
         s = p.u_sum(x, uk)
-        mode, kind = _breakaway(s)
-        run.event(t, kind, x, s)
+        mode = p.friction.breakaway(s)
+        if mode != STICK:
+            run.event(t, _breakaway_kind(mode), x, s)
     while te - t > 0:
         tau, new, x_end = _next_event(run, mode, x, uk, te - t)
         if tau is None:
             run.segment(t, te, mode, uk, x)
             return mode, x_end
-        x_ev = run.pf.by_mode[mode].states(x, drive(p, mode, uk), tau)
+        x_ev = run.pf.by_mode[mode].states(x, p.friction.drive(mode, uk), tau)
         if tau > 0:
             run.segment(t, t + tau, mode, uk, x)
         t = t + tau
@@ -175,7 +176,7 @@ def simulate_stickslip(plant, u, T: float, x0=None, t_final: float | None = None
     run = _Run(plant, x)
     mode = plant.mode_of(x, values[0])
     if mode != STICK and x[2] == 0.0:
-        run.event(0.0, _breakaway(mode)[1], x, plant.u_sum(x, values[0]))
+        run.event(0.0, _breakaway_kind(mode), x, plant.u_sum(x, values[0]))
     for ts, te, uk in zip(starts, ends, values):
         with np.errstate(over="ignore", invalid="ignore"):
             mode, x = _hold(run, mode, x, ts, te, uk, max_events)

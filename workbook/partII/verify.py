@@ -8,7 +8,7 @@ import numpy as np
 from ..core.validate import check_finite_array, check_positive
 from .params import TwoMassParameters
 from .flows import flows
-from .modes import SLIP_NEG, SLIP_POS
+from .friction import SLIP_NEG, SLIP_POS
 from .reference import residual_vibration
 from .stickslip import StickSlipResult, simulate_stickslip
 
@@ -74,7 +74,7 @@ def _model_min_velocity1(plant, u, T: float, n_sub: int = 8) -> tuple:
     ``j = 1..n_sub``, after each sample (the first one in time on ties).
     """
     flow = flows(plant).by_mode[SLIP_POS]
-    b = np.asarray(u, dtype=float) - plant.fc                     # drive u - fc of slip+
+    b = plant.friction.drive(np.full(len(u), SLIP_POS), u)        # drive u - fc of slip+ (the LP's model)
     Phi, gam = flow.transition(T)
     xs = np.zeros((4, len(b)))                                    # states at the samples, eq. (3)
     for i in range(len(b) - 1):
