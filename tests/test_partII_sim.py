@@ -401,3 +401,21 @@ def test_grazing_dip_inside_one_bracketing_cell(params, gap, tm):
     else:
         assert r.events == [] and list(r.seg_mode) == [SLIP_POS]
         assert r.min_velocity1()[0] == pytest.approx(gap, abs=1e-11)
+
+
+def test_perturbed_plant_and_rest_target(params):
+    """One model-error scenario (k and both friction levels scaled) and one terminal state."""
+    from workbook.partII import perturbed_plant, rest_target
+    from workbook.core.errors import ParameterError
+    pl = perturbed_plant(params, k_err=0.2, f_err=-0.1)
+    assert pl.k == pytest.approx(1.2 * params.k, rel=1e-15)
+    assert (pl.fc, pl.fs) == (pytest.approx(0.9 * params.fc, rel=1e-15), pytest.approx(0.9 * params.fs, rel=1e-15))
+    assert perturbed_plant(params).k == params.k
+    with pytest.raises(ParameterError, match="k_err"):
+        perturbed_plant(params, k_err=-1.0)
+    with pytest.raises(ParameterError, match="f_err"):
+        perturbed_plant(params, f_err=float("nan"))
+    np.testing.assert_array_equal(rest_target(0.5), [0.5, 0.5, 0.0, 0.0])
+    np.testing.assert_array_equal(params.x_target, rest_target(params.x_f))
+    from workbook.partII import design_model
+    np.testing.assert_array_equal(design_model(params, "robust").x_target[:4], params.x_target)

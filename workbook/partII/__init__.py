@@ -34,7 +34,7 @@ from .formulation import SPARSE_BLOCK, LiftedLP, lifted_lp
 from .friction import (MODE_NAMES, SLIP_NEG, SLIP_POS, STICK, FrictionLaw, RigidBound, papwc_pulse,
                        pwc_pulse_width, rigid_body_min_time, rigid_pulse_displacement)
 from .model import DESIGNS, DesignModel, design_model, discretize, predict_states
-from .params import TwoMassParameters, load_two_mass
+from .params import TwoMassParameters, load_two_mass, perturbed_plant, rest_target
 from .plant import TwoMassFriction
 from .reference import residual_vibration, simulate_timestepping
 from .search import MinTimeResult, min_time
@@ -50,6 +50,7 @@ __all__ = ["decimate", "read_profile_csv", "write_profile_csv", "SPARSE_BLOCK", 
            "FrictionLaw", "RigidBound", "papwc_pulse", "pwc_pulse_width", "rigid_body_min_time",
            "rigid_pulse_displacement", "DESIGNS", "DesignModel", "design_model", "discretize",
            "predict_states", "MODE_NAMES", "SLIP_NEG", "SLIP_POS", "STICK", "TwoMassParameters",
+           "perturbed_plant", "rest_target",
            "load_two_mass", "TwoMassFriction", "residual_vibration", "simulate_timestepping",
            "MinTimeResult", "min_time", "AugmentedModel", "augmented_model", "fc_sensitivity",
            "sensitivity_matrices_paper", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE",

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..core.errors import ParameterError
 from ..core.validate import check_finite_array, check_positive
-from .params import TwoMassParameters
+from .params import TwoMassParameters, rest_target
 from .sensitivity import augmented_model
 
 __all__ = ["DESIGNS", "discretize", "predict_states", "DesignModel", "design_model"]
@@ -149,6 +149,6 @@ def design_model(params: TwoMassParameters, T: float | None = None, design: str 
     Ad, Bd = discretize(A, B, T)
     n = len(Bd)
     x_target = np.zeros(n)
-    x_target[:2] = x_f                      # both masses at x_f, at rest; sensitivities zero
+    x_target[:4] = rest_target(x_f)         # eq. (6); the sensitivity states end at zero
     return DesignModel(design, Ad, Bd, T, np.zeros(n), x_target, 2, tuple(names), tuple(units), params)
 

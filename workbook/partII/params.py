@@ -2,17 +2,18 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..core.errors import ParameterError
 from ..core.params import ParameterSet, load_parameters
-from ..core.validate import check_positive
+from ..core.validate import check_positive, check_range
 from .friction import FrictionLaw
 from .plant import TwoMassFriction
 
-__all__ = ["TwoMassParameters", "load_two_mass"]
+__all__ = ["TwoMassParameters", "load_two_mass", "rest_target", "perturbed_plant"]
 
 _PARAM_FIELDS = ("J1", "J2", "k", "fc", "fs", "Umax", "x_f", "T")
 
@@ -99,8 +100,54 @@ class TwoMassParameters:
 
     @property
     def x_target(self) -> np.ndarray:
-        """Target state ``(x_f, x_f, 0, 0)`` (rad, rad, rad/s, rad/s)."""
-        return np.array([self.x_f, self.x_f, 0.0, 0.0])
+        """Target state ``(x_f, x_f, 0, 0)`` (rad, rad, rad/s, rad/s): :func:`rest_target` of ``x_f``."""
+        return rest_target(self.x_f)
+
+
+def perturbed_plant(params: "TwoMassParameters", k_err: float = 0.0, f_err: float = 0.0) -> TwoMassFriction:
+    """The plant with a stiffness error and a friction error: the model-error scenario of the explorer.
+
+    The stiffness is ``k (1 + k_err)``; both friction levels, Coulomb ``fc`` and
+    static ``fs``, are scaled by ``1 + f_err`` (a rougher or smoother surface).
+    The explorer of notebook 13, its exercises and the virtual testbed's runs
+    all build their plants here.
+
+    Parameters
+    ----------
+    params : TwoMassParameters
+        The nominal parameters.
+    k_err : float
+        Relative stiffness error (-), > -1 (0.2 is +20 %).
+    f_err : float
+        Relative friction error (-), > -1.
+
+    Returns
+    -------
+    TwoMassFriction
+    """
+    k = 1.0 + check_range(k_err, "k_err (relative stiffness error, 0.2 = +20 %)", -1.0, math.inf)
+    f = 1.0 + check_range(f_err, "f_err (relative friction error, 0.2 = +20 %)", -1.0, math.inf)
+    return params.plant(k=params.k * k, fc=params.fc * f, fs=params.fs * f)
+
+
+def rest_target(x_f: float) -> np.ndarray:
+    """The rest-to-rest target, eq. (6): both masses at ``x_f`` (rad), at rest, the spring relaxed.
+
+    The one definition of the terminal state: the LP's final-state constraint
+    (:func:`~workbook.partII.model.design_model`), the verification on the
+    exact plant and the virtual testbed's errors all use it.
+
+    Parameters
+    ----------
+    x_f : float
+        Final position (rad).
+
+    Returns
+    -------
+    ndarray, shape (4,)
+        ``(x_f, x_f, 0, 0)`` (rad, rad, rad/s, rad/s).
+    """
+    return np.array([float(x_f), float(x_f), 0.0, 0.0])
 
 
 def load_two_mass(source="two_mass") -> TwoMassParameters:

@@ -19,7 +19,6 @@ __all__ = ["silence_highs_banner", "STATUSES", "DEFAULT_SOLVERS", "FAST_SOLVERS"
 
 #: Solver outcomes reported in :attr:`LPResult.status`.
 STATUSES = ("optimal", "infeasible", "time_limit", "error", "unknown")
-DESIGNS = ("nominal", "robust")
 #: Default solver order, chosen by measurement (2 shared cores, median of
 #: several runs): Clarabel (interior point: the central solution, pulse +
 #: spring-compensation ramp as in Fig. 2, not a chattering vertex), then

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..core.errors import ParameterError, ParameterTypeError
 from ..core.validate import check_finite_array, check_int, check_names, check_positive
-from .params import TwoMassParameters
+from .params import TwoMassParameters, perturbed_plant, rest_target
 from .stickslip import simulate_stickslip
 from .testbed_draw import JITTER_POOL, RunDraw, Variation, draw_run
 
@@ -84,7 +84,7 @@ class VirtualRun:
     @property
     def error_tf(self) -> np.ndarray:
         """State minus target at the end of the profile, ``(4,)``."""
-        return self.x[:, self.n_profile] - np.array([self.x_f, self.x_f, 0.0, 0.0])
+        return self.x[:, self.n_profile] - rest_target(self.x_f)
 
     def spring_torque(self, k: float) -> np.ndarray:
         """``k |theta1 - theta2|`` (N m) at the logged instants, with the model's ``k`` (N m/rad).
@@ -151,7 +151,7 @@ class RunPlant:
         level = max(int(round(self.draw.friction_factor(theta1) / self._fq)), 1)
         if level not in self._cache:
             p, f = self.params, level * self._fq
-            self._cache[level] = p.plant(k=p.k * self.draw.stiffness_scale, fc=p.fc * f, fs=p.fs * f)
+            self._cache[level] = perturbed_plant(p, k_err=self.draw.stiffness_scale - 1.0, f_err=f - 1.0)
         return self._cache[level], level * self._fq
 
     def step(self, x, u: float, i: int):
@@ -221,8 +221,7 @@ def virtual_run(params: TwoMassParameters, u, T: float, draw: RunDraw, t_after: 
     n = len(uu)
     x = np.zeros(4) if x0 is None else check_finite_array(x0, "x0", shape=(4,))
     if draw.warpage == 0.0 and not np.any(draw.jitter[:n]):
-        pl = params.plant(k=params.k * draw.stiffness_scale, fc=params.fc * draw.friction_scale,
-                          fs=params.fs * draw.friction_scale)
+        pl = perturbed_plant(params, k_err=draw.stiffness_scale - 1.0, f_err=draw.friction_scale - 1.0)
         sim = simulate_stickslip(pl, u, T, x0=x, t_final=n * T if n_tail else None)
         tt = T * np.arange(n + 1)
         xs = np.column_stack([sim.x_samples[:, :len(u) + 1], sim.evaluate(tt[len(u) + 1:])])

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.validate import check_finite_array, check_positive
-from .params import TwoMassParameters
+from .params import TwoMassParameters, rest_target
 from .flows import flows
 from .friction import SLIP_NEG, SLIP_POS
 from .reference import residual_vibration
@@ -150,7 +150,7 @@ def verify_profile(params: TwoMassParameters, u, T: float, t_after: float = 1.0,
     t_f = len(u) * T
     sim = simulate_stickslip(plant, u, T, t_final=t_f + t_after if t_after > 0 else None)
     x_tf = sim.x_samples[:, len(u)]
-    target = np.array([xf, xf, 0.0, 0.0])
+    target = rest_target(xf)
     best = _model_min_velocity1(plant, u, T)
     m_sim = sim.min_velocity1(0.0, t_f)
     m_int = interior_min_velocity1(sim, t_f)

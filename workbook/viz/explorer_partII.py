@@ -144,7 +144,7 @@ class PartIIExplorer:
             (with the reason in the status line) when the search exceeded
             its time budget.
         """
-        from ..partII import verify_profile
+        from ..partII import perturbed_plant, verify_profile
         c = {k: v.value for k, v in self.controls.items()}
         try:
             prof = self._profile(c["T"], c["design"])
@@ -153,8 +153,7 @@ class PartIIExplorer:
             self.verification = None
             return None
         p = self.params
-        f = 1 + c["f_err"] / 100
-        plant = p.plant(k=p.k * (1 + c["k_err"] / 100), fc=p.fc * f, fs=p.fs * f)
+        plant = perturbed_plant(p, k_err=c["k_err"] / 100, f_err=c["f_err"] / 100)     # the sliders are in %
         v = verify_profile(p, prof.u, prof.T, t_after=0.5, plant=plant)
         self.profile, self.verification = prof, v
         self.stuck = self.stuck_phases(v)
