@@ -418,4 +418,4 @@ def test_perturbed_plant_and_rest_target(params):
     np.testing.assert_array_equal(rest_target(0.5), [0.5, 0.5, 0.0, 0.0])
     np.testing.assert_array_equal(params.x_target, rest_target(params.x_f))
     from workbook.partII import design_model
-    np.testing.assert_array_equal(design_model(params, "robust").x_target[:4], params.x_target)
+    np.testing.assert_array_equal(design_model(params, design="robust").x_target[:4], params.x_target)
