@@ -49,6 +49,19 @@ _GROUPS = (("notebooks/", "notebooks under nbval"), ("tests/test_browser", "brow
            ("tests/test_properties", "property-based"), ("tests/", "unit and integration"))
 _GROUP_TIMES: dict = {}
 
+#: Markers by file (the first matching prefix counts); ``python3 dev.py test --fast`` deselects all of them
+#: (the exercise checkers too: they run model solutions) and the tests marked ``slow`` in their files (each starts a kernel, a server or a subprocess, or takes > 3 s).
+_MARKS = (("notebooks/", "notebooks"), ("tests/test_browser", "browser"), ("tests/test_book_offline", "browser"),
+          ("tests/test_hub", "deploy"), ("tests/test_wheel_install", "deploy"), ("tests/test_nbgrader", "deploy"),
+          ("tests/test_book", "deploy"), ("tests/test_blas_kernels", "kernels"), ("tests/test_exercise", "exercises"))
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        mark = next((m for prefix, m in _MARKS if item.nodeid.startswith(prefix)), None)
+        if mark:
+            item.add_marker(mark)
+
 
 def pytest_runtest_logreport(report):
     group = next(g for prefix, g in _GROUPS if report.nodeid.startswith(prefix) or prefix == "tests/")

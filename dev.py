@@ -5,6 +5,7 @@ Usage (from the repository root, with only Python 3.11 and pip installed)::
 
     python3 dev.py run      # create .venv, install, open JupyterLab on notebooks/00_start_here.ipynb
     python3 dev.py test     # create .venv, install, run the unit tests and every notebook
+    python3 dev.py test --fast   # only the quick unit tests (no notebooks, exercises, browser, deployment, slow, kernels)
     python3 dev.py figures  # create .venv, install, export every figure to figures/
     python3 dev.py setup    # only create/update .venv
 
@@ -186,6 +187,11 @@ def main(argv: list[str]) -> int:
     # Two worker processes (pytest-xdist), each test file on one of them (a notebook's cells share a
     # kernel; a browser file shares one JupyterLab). `python3 dev.py test -n 0` runs in one process.
     workers = ["-n", "2", "--dist", "loadfile"] if (os.cpu_count() or 1) >= 2 else []
+    if "--fast" in rest:
+        rest = [a for a in rest if a != "--fast"]
+        rc = _run([PY, "-m", "pytest", "tests", "-p", "no:cacheprovider", "-q",
+                   "-m", "not (slow or browser or deploy or notebooks or kernels or exercises)", *workers, *rest], env=env)
+        return 1 if rc == 5 else rc
     rc = _run([PY, "-m", "pytest", "tests", "notebooks", "--nbval-lax", "--nbval-current-env",
                "-p", "no:cacheprovider", *workers, *rest], env=env)
     if rc == 5:

@@ -66,6 +66,7 @@ def test_display_mode_argument_env_and_errors(monkeypatch):
         animate.display_mode("video")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc")
 def test_server_binds_localhost_only_is_reused_and_stopped():
     try:
@@ -82,6 +83,7 @@ def test_server_binds_localhost_only_is_reused_and_stopped():
     assert _gone(pid)
 
 
+@pytest.mark.slow
 def test_context_manager_kills_server_and_live_matches_static(example_results):
     clip = animate.partI_scene(example_results, ["a", "b"], slowdown=2.0)
     with animate.MeshcatServer() as server:
@@ -100,6 +102,7 @@ def test_context_manager_kills_server_and_live_matches_static(example_results):
     assert abs(n_served - n_ours) <= 0.05 * n_ours, (n_served, n_ours)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["atexit", "sigkill"])
 def test_server_dies_with_its_kernel(tmp_path, how):
     """No orphan: at normal exit (atexit) and when the kernel is killed (parent watch)."""
@@ -145,6 +148,7 @@ def test_scene_from_sampled_result_and_bad_input(example_results):
         animate.partI_scene([object()])
 
 
+@pytest.mark.slow
 def test_export_every_clip(tmp_path):
     paths = animate.export_clips(tmp_path, verbose=False)
     assert [p.stem for p in paths] == list(animate.CLIPS)

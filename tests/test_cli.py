@@ -2,6 +2,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from workbook.teaching.cli import main
 
 
@@ -12,6 +14,7 @@ def test_help_lists_commands(capsys):
         assert cmd in out.stdout
 
 
+@pytest.mark.slow
 def test_figures_export(tmp_path):
     rc = main(["figures", "--out", str(tmp_path), "--format", "png,svg",
                "--only", "partI_fig01,partI_fig06"])
@@ -28,6 +31,7 @@ def test_figures_bad_format(tmp_path, capsys):
     assert main(["figures", "--out", str(tmp_path), "--only", "nope"]) == 1
 
 
+@pytest.mark.slow
 def test_every_registered_figure_has_labelled_axes():
     import matplotlib
     matplotlib.use("Agg")

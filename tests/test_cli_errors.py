@@ -63,6 +63,7 @@ def test_bad_argument_types_exit_2(capsys):
     assert "must be a finite number > 0" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_closed_pipe_is_one_line_without_traceback():
     """``python -m workbook figures --list | head -0``: the reader is gone before the first write."""
     proc = subprocess.Popen([sys.executable, "-m", "workbook", "figures", "--list"],
@@ -74,6 +75,7 @@ def test_closed_pipe_is_one_line_without_traceback():
     assert "Traceback" not in err and "Exception ignored" not in err, err
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_a_search_exits_130_with_one_line(tmp_path):
     """SIGINT while the minimum-time search runs: exit 130, "interrupted", no traceback, no file."""
     out = tmp_path / "profile.csv"

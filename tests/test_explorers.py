@@ -27,6 +27,7 @@ def test_partI_blitted_image_matches_a_fresh_draw():
     assert not np.array_equal(_pixels(ex), _pixels(fresh))       # a change does show
 
 
+@pytest.mark.slow
 def test_partI_reused_backgrounds_match_drawing_anew():
     """Moving a slider back pastes the background kept for those limits: the image
     is the same as that of an explorer that keeps none and draws every time."""
@@ -75,6 +76,7 @@ def _png_pixels(png) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
 
 
+@pytest.mark.slow
 def test_partI_figure_displays_as_png_with_the_moving_artists():
     """``explorer.figure`` in a notebook: an image (not ``<Figure size ...>``), the same as the widget's.
 
@@ -170,9 +172,7 @@ def test_exercise_hints_point_without_giving_the_answer(exercise, answer, allowe
     data (never the answer or an interval around it) and no code call with arguments."""
     import re
 
-    from workbook.core.verdict import EXERCISES
-    from workbook.teaching.exercises import load_checkers
-    load_checkers()                                   # the checker modules register themselves
+    from workbook.teaching.exercises.grading import EXERCISES   # importing the package registers every checker
     wrong = {"3.2": lambda r: 0.6, "3.1": not answer}.get(exercise, -1)
     v = EXERCISES[exercise].checker(wrong)
     assert not v and v.status == "wrong", v

@@ -34,6 +34,7 @@ def test_figure_table_lists_every_figure():
     assert "| Part I Fig. 6 | `partI_fig06.png` | `04_" in table
 
 
+@pytest.mark.slow
 def test_exports_are_byte_reproducible(tmp_path):
     a = ex.export(tmp_path / "a", formats=("png", "pdf", "svg"), keys=FAST[:2], style="paper", verbose=False)
     b = ex.export(tmp_path / "b", formats=("png", "pdf", "svg"), keys=FAST[:2], style="paper", verbose=False)

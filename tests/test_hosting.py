@@ -115,6 +115,7 @@ def test_invalid_address_is_refused(tmp_path, value):
         load_hosting(root)
 
 
+@pytest.mark.slow
 def test_cli_check_reports_out_of_step_and_exits_1(tmp_path):
     root = _copy_repo(tmp_path)
     nb = root / "notebooks" / NOTEBOOKS[0].name

@@ -96,6 +96,7 @@ def test_expected_errors_and_clips_are_counted():
     assert check_cell("show(clip)", clip)["clips"] == 1
 
 
+@pytest.mark.slow
 def test_live_clips_each_show_their_own_scene(monkeypatch):
     """Live mode: one server per distinct scene, reused for the same scene, and it stays up.
 

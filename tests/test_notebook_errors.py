@@ -22,6 +22,7 @@ def _errors(nb):
     return [o for c in nb.cells for o in c.outputs if o.output_type == "error"]
 
 
+@pytest.mark.slow
 def test_package_error_is_short_and_names_the_cell_line(monkeypatch):
     monkeypatch.delenv("WORKBOOK_FULL_TRACEBACKS", raising=False)      # the kernel inherits the environment
     nb = _run(["from workbook.partI import detection\nx = 1\n" + CALL, "1 / 0"])
@@ -36,6 +37,7 @@ def test_package_error_is_short_and_names_the_cell_line(monkeypatch):
     assert other.ename == "ZeroDivisionError" and len("\n".join(other.traceback)) > 100
 
 
+@pytest.mark.slow
 def test_the_cell_still_fails_and_full_tracebacks_can_be_kept(monkeypatch):
     monkeypatch.delenv("WORKBOOK_FULL_TRACEBACKS", raising=False)
     with pytest.raises(nbclient.exceptions.CellExecutionError, match="ParameterError"):
