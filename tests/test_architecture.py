@@ -224,7 +224,12 @@ def test_no_dead_code(tmp_path):
 
 
 def test_every_module_is_documented_in_its_layer():
-    """The README's architecture table and each subpackage's docstring name every module."""
+    """The README's architecture table and each subpackage's docstring name every module.
+
+    A sub-package of a layer (``teaching/exercises``) is named in its layer's row, each of its
+    modules as ``sub.module`` in that row and as ``workbook.<layer>.<sub>.<module>`` in the
+    sub-package's docstring.
+    """
     import re
     readme = (PKG.parent / "README.md").read_text(encoding="utf-8")
     missing = []
@@ -238,4 +243,23 @@ def test_every_module_is_documented_in_its_layer():
                 missing.append(f"README row {layer}: {p.stem}")
             if layer in ("partI", "partII", "viz") and not re.search(rf"workbook\.{layer}\.{p.stem}`", init):
                 missing.append(f"workbook/{layer}/__init__.py docstring: {p.stem}")
+        for sub in sorted(d for d in (PKG / layer).iterdir() if (d / "__init__.py").is_file()):
+            if f"`{sub.name}`" not in row:
+                missing.append(f"README row {layer}: {sub.name}")
+            sub_init = (sub / "__init__.py").read_text(encoding="utf-8")
+            for p in sorted(sub.glob("*.py")):
+                if p.stem == "__init__":
+                    continue
+                if f"`{sub.name}.{p.stem}`" not in row:
+                    missing.append(f"README row {layer}: {sub.name}.{p.stem}")
+                if not re.search(rf"workbook\.{layer}\.{sub.name}\.{p.stem}`", sub_init):
+                    missing.append(f"workbook/{layer}/{sub.name}/__init__.py docstring: {p.stem}")
     assert not missing, missing
+
+
+def test_the_documentation_check_sees_the_exercise_modules():
+    """Guard: the sub-package walk of the test above finds the checker modules."""
+    subs = [d.name for d in (PKG / "teaching").iterdir() if (d / "__init__.py").is_file()]
+    assert "exercises" in subs
+    assert {p.stem for p in (PKG / "teaching" / "exercises").glob("*.py")} >= {"grading", "partI_basics",
+                                                                                 "partII_lp"}

@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from workbook.core.errors import ParameterError
-from workbook.core.verdict import Verdict
 from workbook.teaching.exercises import check, known_exercises, load_checkers
+from workbook.teaching.exercises.grading import Verdict
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 REGISTRY = load_checkers()

@@ -1,4 +1,4 @@
-"""The checkers of Part I's notebooks 01-05 and 12 (``workbook.teaching.exercises_partI``).
+"""The checkers of Part I's notebooks 01-05 and 12 (``workbook.teaching.exercises.partI_basics``, ``partI_apps``).
 
 * every model solution, executed, is graded *correct*; ``None`` is *not attempted*;
   junk answers (a string, NaN, a list) are graded and never raise;
@@ -12,12 +12,15 @@ import re
 
 import pytest
 
-from workbook.core.verdict import EXERCISES, Verdict
-from workbook.teaching.exercises_partI import IDS   # importing it registers the checkers
+from workbook.teaching.exercises import partI_apps, partI_basics   # importing the package registers the checkers
+from workbook.teaching.exercises.grading import EXERCISES, Verdict
+
+IDS = [i for i, e in EXERCISES.items() if e.checker.__module__ in (partI_basics.__name__, partI_apps.__name__)]
 _NOTEBOOKS = {"1": "01", "2": "02", "3": "03", "4": "04", "5": "05", "12": "12"}
 
 
 def test_all_registered_with_their_notebook():
+    assert len(IDS) == 24
     for eid in IDS:
         ex = EXERCISES[eid]
         assert ex.notebook.startswith(_NOTEBOOKS[eid.split(".")[0]] + "_"), (eid, ex.notebook)

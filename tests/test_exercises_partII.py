@@ -15,12 +15,13 @@ import time
 import numpy as np
 import pytest
 
-from workbook.core.verdict import EXERCISES, Verdict
-from workbook.teaching import exercises_partII as ex2
+from workbook.teaching.exercises import partII_lp as ex2
+from workbook.teaching.exercises.grading import EXERCISES, Verdict
 
 NOTEBOOKS = {"8": "08_two_mass_friction_model", "9": "09_lp_constraint_buildup", "10": "10_minimum_time_bisection",
              "11": "11_robust_sensitivity_states", "13": "13_explorer_partII"}
 #: Wrong answers of the right type.
+IDS = [i for i, e in EXERCISES.items() if e.checker.__module__ == ex2.__name__]
 WRONG = {"vector": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], "int": 9999, "bool": None, "number": -12345.0}
 
 
@@ -37,18 +38,17 @@ def explorer():
 
 
 def test_registered_with_kinds_and_counts():
-    assert len(ex2.IDS) >= 20
+    assert len(IDS) >= 20 and IDS == list(ex2._ANSWER)
     per_nb = {}
-    for eid in ex2.IDS:
+    for eid in IDS:
         e = EXERCISES[eid]
         assert e.notebook == NOTEBOOKS[eid.split(".")[0]] and e.variable == "answer_" + eid.replace(".", "_")
         per_nb.setdefault(e.notebook, set()).add(e.kind)
-        assert e.checker is ex2.CHECKERS[eid]
-    assert all(3 <= sum(EXERCISES[i].notebook == nb for i in ex2.IDS) <= 5 for nb in per_nb)
+    assert all(3 <= sum(EXERCISES[i].notebook == nb for i in IDS) <= 5 for nb in per_nb)
     assert set().union(*per_nb.values()) == {"compute", "predict", "design", "derive"}
 
 
-@pytest.mark.parametrize("eid", ex2.IDS)
+@pytest.mark.parametrize("eid", IDS)
 def test_not_attempted_is_fast(eid):
     t0 = time.perf_counter()
     v = EXERCISES[eid].checker(None)
@@ -56,7 +56,7 @@ def test_not_attempted_is_fast(eid):
     assert time.perf_counter() - t0 < 0.05
 
 
-@pytest.mark.parametrize("eid", ex2.IDS)
+@pytest.mark.parametrize("eid", IDS)
 def test_model_solution_is_correct(eid, explorer):
     import workbook.partII as P
     ns = {"np": np, "math": math, "explorer2": explorer}
@@ -70,7 +70,7 @@ def test_model_solution_is_correct(eid, explorer):
     assert v.status == "correct", (eid, answer, str(v))
 
 
-@pytest.mark.parametrize("eid", ex2.IDS)
+@pytest.mark.parametrize("eid", IDS)
 def test_wrong_answer_hint_points_without_answer(eid):
     kind = _kind(eid)
     if kind == "bool":
@@ -89,7 +89,7 @@ def test_wrong_answer_hint_points_without_answer(eid):
 
 
 def test_checkers_never_raise_on_junk():
-    for eid in ex2.IDS:
+    for eid in IDS:
         for junk in ("abc", [1, 2], {"x": 1}, float("nan")):
             assert isinstance(EXERCISES[eid].checker(junk), Verdict)
 

@@ -8,8 +8,7 @@ import pytest
 
 from workbook.partII import load_two_mass, min_time, read_profile_csv, verify_profile
 from workbook.partII.formulation import rigid_bound
-from workbook.partII.margin import (check_16, deficit_bound, eps_cap, eps_rule, linear_miss, margin_row,
-                                    velocity_deficit)
+from workbook.partII.margin import deficit_bound, eps_cap, eps_rule, linear_miss, margin_row, velocity_deficit
 from workbook.partII.model import design_model, predict_states
 
 
@@ -90,19 +89,25 @@ def test_vertex_and_interior_point_differ(p):
 
 
 def test_checkers(p, capsys):
-    assert check_16("16.1", None) == "not attempted"
-    assert check_16("16.3", None) == "not attempted"
+    """The checkers of notebook 16 (``workbook.teaching.exercises.partII_margin``), through the front end."""
+    from workbook.core.errors import ParameterError
+    from workbook.teaching.exercises import check
+
+    def status(eid, answer):
+        return check(eid, answer).status
+    assert status("16.1", None) == "not attempted"
+    assert status("16.3", None) == "not attempted"
     J = p.J1 + p.J2
-    assert check_16("16.1", rigid_bound(J, p.Umax, p.fc, p.x_f, True).t_min) == "correct"
-    assert check_16("16.1", rigid_bound(J, p.Umax, p.fc, p.x_f).t_min) == "wrong"    # no braking
-    assert check_16("16.1", "abc") == "wrong"
-    assert check_16("16.2", 0.01 * p.fc * 3066) == "wrong"                          # no-braking linear miss
-    assert check_16("16.3", {"eps": 1e-4, "braking": False}) == "wrong"
-    assert check_16("16.3", {"eps": 1.0, "braking": False}) == "wrong"               # above the cap
-    assert check_16("16.3", 0.03) == "wrong"                                         # not a dict
+    assert status("16.1", rigid_bound(J, p.Umax, p.fc, p.x_f, True).t_min) == "correct"
+    assert status("16.1", rigid_bound(J, p.Umax, p.fc, p.x_f).t_min) == "wrong"    # no braking
+    assert status("16.1", "abc") == "wrong"
+    assert status("16.2", 0.01 * p.fc * 3066) == "wrong"                          # no-braking linear miss
+    assert status("16.3", {"eps": 1e-4, "braking": False}) == "wrong"
+    assert status("16.3", {"eps": 1.0, "braking": False}) == "wrong"               # above the cap
+    assert status("16.3", 0.03) == "wrong"                                         # not a dict
     assert "eq." in capsys.readouterr().out
-    with pytest.raises(Exception):
-        check_16("16.9", 1.0)
+    with pytest.raises(ParameterError):
+        check("16.9", 1.0)
 
 
 def test_cli_lp_braking_writes_negative_profile(tmp_path, capsys):

@@ -15,7 +15,9 @@ from workbook.partII.mip import MIPProblem, analytic_min_time, mip_feasible, mip
 from workbook.partII.pulse_sizing import plan_pulse, pulse_displacement, pulse_stop, resolution
 from workbook.partII.testbed import (ENCODER_RESOLUTION, JITTER_POOL, RunDraw, RunPlant, Variation, draw_run,
                                      virtual_experiments, virtual_run)
-from workbook.partII.testbed_study import check_14, check_15, compare_export, reference_run, verdict
+from workbook.partII.testbed_study import compare_export, reference_run
+from workbook.teaching.exercises import check
+from workbook.teaching.exercises.grading import EXERCISES, grade_values
 
 
 @pytest.fixture(scope="module")
@@ -197,21 +199,23 @@ def test_mip_solution_is_real_and_not_below_the_bound():
 # -- checkers -------------------------------------------------------------------------------------
 
 def test_checkers_grade_and_never_raise_on_none(params, nominal, capsys):
-    assert check_14("14.1", None) == "not attempted"
-    assert check_15("15.3", None) == "not attempted"
-    assert check_15("15.2", analytic_min_time()[0]) == "correct"
-    assert check_15("15.2", 2.07) == "close"
-    assert check_15("15.2", 5.0) == "wrong"
+    """The checkers of notebooks 14 and 15 (``workbook.teaching.exercises.partII_experiments``)."""
+    assert check("14.1", None).status == "not attempted"
+    assert check("15.3", None).status == "not attempted"
+    assert check("15.2", analytic_min_time()[0]).status == "correct"
+    assert check("15.2", 2.07).status == "close"
+    assert check("15.2", 5.0).status == "wrong"
     n, U, _ = plan_pulse(0.02, 0.0, params, 0.005, sizing="rigid")
-    assert check_15("15.1", (n * 0.005, U)) == "correct"
-    assert check_14("14.3", min_time(params, T=0.005).u, u_fine=nominal[0]) == "correct"
-    assert check_14("14.3", nominal[1], u_fine=nominal[0]) == "wrong"
-    assert check_14("14.3", "not an array", u_fine=nominal[0]) == "wrong"
-    assert check_15("15.3", 3) == "wrong"
+    assert check("15.1", (n * 0.005, U)).status == "correct"
+    grade_14_3 = EXERCISES["14.3"].checker                  # the 1 ms profile passed in: not designed again
+    assert grade_14_3(min_time(params, T=0.005).u, u_fine=nominal[0]).status == "correct"
+    assert grade_14_3(nominal[1], u_fine=nominal[0]).status == "wrong"
+    assert grade_14_3("not an array", u_fine=nominal[0]).status == "wrong"
+    assert check("15.3", 3).status == "wrong"
     assert "not attempted" in capsys.readouterr().out
-    assert verdict(None, 1.0, 0.01, 0.1, "h") == "not attempted"
-    assert verdict("x", 1.0, 0.01, 0.1, "h") == "wrong"
-    assert verdict([1.0, 2.0], 1.0, 0.01, 0.1, "h") == "wrong"
+    assert grade_values("-", None, 1.0, "u", "h", 0.01, 0.1).status == "not attempted"
+    assert grade_values("-", "x", 1.0, "u", "h", 0.01, 0.1).status == "wrong"
+    assert grade_values("-", [1.0, 2.0], 1.0, "u", "h", 0.01, 0.1).status == "wrong"
 
 
 # -- bad inputs -----------------------------------------------------------------------------------
@@ -243,8 +247,7 @@ def test_checkers_grade_and_never_raise_on_none(params, nominal, capsys):
     (lambda p: mip_min_time(10, t_bracket=(0.5, 1.0)), ParameterError),
     (lambda p: mip_feasible(2.0, 1), ParameterError),
     (lambda p: simulate_coulomb([1.0], 0.0), ParameterError),
-    (lambda p: check_14("9.9", None), ParameterError),
-    (lambda p: check_15("9.9", None), ParameterError),
+    (lambda p: check("14.9", None), ParameterError),
 ])
 def test_bad_inputs_raise_package_errors(params, make, error):
     with pytest.raises(error):

@@ -1,4 +1,4 @@
-"""Part I studies (notebooks 06, 07): pulses, sampling, noise, FRF identification, robust baselines, self-checks."""
+"""Part I studies (notebooks 06, 07): pulses, sampling, noise, FRF identification, robust baselines; their checkers."""
 from __future__ import annotations
 
 import importlib
@@ -18,11 +18,12 @@ from workbook.partI import frf as F
 from workbook.partI import noise as N
 from workbook.partI import pulses as P
 from workbook.partI import sampling as S
-from workbook.partI.selfcheck import VERDICTS, check
 from workbook.partI.studies import load_studies
+from workbook.teaching.exercises import check
+from workbook.teaching.exercises.grading import STATUSES
 
 MODULES = ["pulses", "sampling", "noise", "detection", "frf", "baselines", "comparison", "robust_study",
-           "studies", "selfcheck"]
+           "studies"]
 
 
 # -- FRF identification ----------------------------------------------------------------------
@@ -301,25 +302,25 @@ def test_bad_inputs_name_the_parameter(call, exc, name):
         call()
 
 
-# -- self-checks ------------------------------------------------------------------------------
+# -- checkers of notebooks 06, 07 (workbook.teaching.exercises.partI_studies) -----------------
 
 def test_checkers_grade_reference_close_wrong_and_unattempted():
     ref = P.velocity_ratio_pulse(0.6, 35.0, 2e-3)
-    assert check("6.1", None, quiet=True) == "not attempted"
-    assert check("6.1", ref, quiet=True) == "correct"
-    assert check("6.1", P.velocity_ratio_pulse(0.6, 35.0, 2e-3, "first"), quiet=True) == "close"
-    assert check("6.1", "no idea", quiet=True) == "wrong"
+    assert check("6.1", None, show=False).status == "not attempted"
+    assert check("6.1", ref, show=False).status == "correct"
+    assert check("6.1", P.velocity_ratio_pulse(0.6, 35.0, 2e-3, "first"), show=False).status == "close"
+    assert check("6.1", "no idea", show=False).status == "wrong"
     ref2 = S.sampling_sweep([1000.0], alphas=[0.9])[0]["control (i)"]
-    assert check("6.2", ref2, quiet=True) == "correct"
-    assert check("6.2", ref2 + 1, quiet=True) == "close"
-    assert check("6.3", 2e-5, quiet=True) == "correct"
-    assert check("6.3", 1e-3, quiet=True) == "wrong"
-    assert check("7.1", 2.077e4 / (22.15 * math.sqrt(2)), quiet=True) == "correct"
-    assert check("7.1", 2.077e4 / 22.15, quiet=True) == "wrong"
-    assert check("7.3", 150.0, quiet=True) == "correct"
-    assert check("7.3", 400.0, quiet=True) == "wrong"
+    assert check("6.2", ref2, show=False).status == "correct"
+    assert check("6.2", ref2 + 1, show=False).status == "close"
+    assert check("6.3", 2e-5, show=False).status == "correct"
+    assert check("6.3", 1e-3, show=False).status == "wrong"
+    assert check("7.1", 2.077e4 / (22.15 * math.sqrt(2)), show=False).status == "correct"
+    assert check("7.1", 2.077e4 / 22.15, show=False).status == "wrong"
+    assert check("7.3", 150.0, show=False).status == "correct"
+    assert check("7.3", 400.0, show=False).status == "wrong"
     for ex in ("6.2", "6.3", "7.1", "7.2", "7.3"):
-        assert check(ex, None, quiet=True) in VERDICTS
+        assert check(ex, None, show=False).status in STATUSES
     with pytest.raises(ParameterError, match="exercise"):
         check("9.9", 1.0)
 

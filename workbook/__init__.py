@@ -2,12 +2,13 @@
 
 Layers (each may import only the layers above it in this list):
 
-- :mod:`workbook.core`      plant interface, result base, sampled loop, validation, errors, exercise verdicts,
+- :mod:`workbook.core`      plant interface, result base, sampled loop, validation, errors,
                             the one parameter loader (package data in ``workbook/data``)
 - :mod:`workbook.partI`     impulse-based discrete feedback (Ruderman & Iwasaki, IECON 2014)
 - :mod:`workbook.partII`    rest-to-rest LP design with friction (Kased & Singh)
 - :mod:`workbook.viz`       figures, meshcat clips and scenes, widget explorers
-- :mod:`workbook.teaching`  exercise checkers, static book, benchmark, command line
+- :mod:`workbook.teaching`  exercise checkers and grading (``teaching.exercises``), static book, benchmark,
+                            command line
 
 Part I and Part II never import each other; both import only the core.
 """

@@ -2,9 +2,9 @@
 
 M. Ruderman and M. Iwasaki, IECON 2014. Modules, one concept each:
 
-- :mod:`~workbook.partI.plant`       the damped unit mass, eqs. (1)-(2)
+- :mod:`~workbook.partI.plant`       the damped unit mass, eqs. (1)-(2); a random D(t), the plants of 3.5
 - :mod:`~workbook.partI.rules`       design rules (6), (12), (15), (17) and our cycle map
-- :mod:`~workbook.partI.ideal`       the law (3) and its exact hybrid simulation
+- :mod:`~workbook.partI.ideal`       the law (3), its exact hybrid simulation, the ratios of its stops
 - :mod:`~workbook.partI.controller`  the law as a sampled controller
 - :mod:`~workbook.partI.example`     the numerical example of Sec. III (Fig. 6)
 - :mod:`~workbook.partI.axis_model`  the virtual linear axis of Sec. IV: parameters, plant
@@ -14,7 +14,7 @@ M. Ruderman and M. Iwasaki, IECON 2014. Modules, one concept each:
 - :mod:`~workbook.partI.frf`         FRF identification of the nominal model (Fig. 8, notebook 07)
 - :mod:`~workbook.partI.baselines`, :mod:`~workbook.partI.comparison`, :mod:`~workbook.partI.robust_study`
   PD, PID, bang-bang, sliding mode; metrics, tuning, the comparison study
-- :mod:`~workbook.partI.studies`, :mod:`~workbook.partI.selfcheck`  study settings, exercise checks 6.x/7.x
+- :mod:`~workbook.partI.studies`     the settings of the studies (notebooks 06, 07)
 """
 from .axis import (AxisParameters, AxisRun, LinearAxis, PulseModulatedController, case_runs,
                    controlled_run, crossing_velocity, draw_runs, free_motion, identify_coulomb,
@@ -22,8 +22,8 @@ from .axis import (AxisParameters, AxisRun, LinearAxis, PulseModulatedController
 from .controller import SampledImpulseController
 from .example import (NumericalExample, format_table, numerical_example, run_numerical_example,
                       summary_table)
-from .ideal import HybridResult, Impulse, ImpulseLaw, simulate_ideal
-from .plant import DampedMass, PiecewiseConstantDamping
+from .ideal import HybridResult, Impulse, ImpulseLaw, simulate_ideal, stop_ratios
+from .plant import DampedMass, PiecewiseConstantDamping, design_plants, random_damping
 from .baselines import BangBangController, PDController, PIDController, SlidingModeController
 from .comparison import control_metrics
 from .frf import NominalModel, estimate_frf, fit_first_order, frf_experiment, random_binary_signal
@@ -33,9 +33,9 @@ from .studies import load_studies
 from .rules import (beta_for_cycle_ratio, beta_interval, beta_min, cycle_map_with_threshold,
                     cycle_ratio, jump_control_i, reach_ratio, velocity_ratio)
 
-__all__ = ["DampedMass", "PiecewiseConstantDamping", "velocity_ratio", "jump_control_i",
-           "reach_ratio", "beta_min", "cycle_ratio", "beta_for_cycle_ratio", "beta_interval",
-           "cycle_map_with_threshold", "ImpulseLaw", "Impulse", "HybridResult", "simulate_ideal",
+__all__ = ["DampedMass", "PiecewiseConstantDamping", "random_damping", "design_plants", "velocity_ratio",
+           "jump_control_i", "reach_ratio", "beta_min", "cycle_ratio", "beta_for_cycle_ratio", "beta_interval",
+           "cycle_map_with_threshold", "ImpulseLaw", "Impulse", "HybridResult", "simulate_ideal", "stop_ratios",
            "SampledImpulseController", "NumericalExample", "numerical_example",
            "run_numerical_example", "summary_table", "format_table", "AxisParameters",
            "load_linear_axis", "LinearAxis", "identify_coulomb", "crossing_velocity",

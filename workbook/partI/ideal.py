@@ -1,4 +1,4 @@
-"""The ideal impulse law (3) and its exact hybrid simulation (Part I, Sec. II)."""
+"""The ideal impulse law (3), its exact hybrid simulation and the ratios of its stops (Part I, Sec. II)."""
 from __future__ import annotations
 
 import math
@@ -11,7 +11,7 @@ from ..core.result import TimeResponse
 from ..core.validate import check_int, check_positive, check_range
 from .plant import DampedMass
 
-__all__ = ["ImpulseLaw", "Impulse", "HybridResult", "simulate_ideal"]
+__all__ = ["ImpulseLaw", "Impulse", "HybridResult", "simulate_ideal", "stop_ratios"]
 
 
 @dataclass(frozen=True)
@@ -328,3 +328,21 @@ def simulate_ideal(plant: DampedMass, law: ImpulseLaw, x0, t_final: float) -> Hy
     res.seg_t, res.seg_x, res.seg_v, res.seg_D = arr.T.copy()
     return res
 
+
+def stop_ratios(result) -> list[float]:
+    """Ratios ``|x*_{k+1}| / |x*_k|`` of successive control-(ii) kicks (stops) of a simulation.
+
+    The measured counterpart of the cycle ratio of :func:`~workbook.partI.cycle_ratio`.
+
+    Parameters
+    ----------
+    result : HybridResult or SampledResult
+        A run of the impulse law.
+
+    Returns
+    -------
+    list of float
+        One ratio per pair of successive kicks (empty with fewer than two kicks).
+    """
+    stops = [abs(e.x) for e in result.events if e.kind == "ii"]
+    return [b / a for a, b in zip(stops, stops[1:])]

@@ -1,4 +1,4 @@
-"""Part I plant (Ruderman & Iwasaki 2014): the damped unit mass of eq. (1)-(2)."""
+"""Part I plant (Ruderman & Iwasaki 2014): the damped unit mass of eq. (1)-(2), with a random ``D(t)``."""
 from __future__ import annotations
 
 import bisect
@@ -12,7 +12,7 @@ from ..core.plant import Plant
 from ..core.validate import check_finite_array, check_positive
 from ..core.errors import ParameterError
 
-__all__ = ["PiecewiseConstantDamping", "DampedMass"]
+__all__ = ["PiecewiseConstantDamping", "DampedMass", "random_damping", "design_plants"]
 
 
 @dataclass(frozen=True)
@@ -323,3 +323,38 @@ class DampedMass(Plant):
         a = x0[0] + x0[1] / self.D_max
         b = x0[0] + x0[1] / self.D_min
         return (min(a, b), max(a, b))
+
+
+def random_damping(seed: int, D_min: float = 20.0, D_max: float = 35.0, t_end: float = 3.0,
+                   step: float = 5e-3) -> DampedMass:
+    """Damped mass whose ``D`` jumps to a new uniform random value in ``[D_min, D_max]`` every ``step``.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of :func:`numpy.random.default_rng`.
+    D_min, D_max : float
+        Damping bounds (1/s), ``0 < D_min < D_max``.
+    t_end, step : float
+        Length of the profile and hold time (s); the last value holds on after ``t_end``.
+
+    Returns
+    -------
+    DampedMass
+        With a :class:`~workbook.partI.PiecewiseConstantDamping` profile and the bounds of eq. (2).
+    """
+    rng = np.random.default_rng(seed)
+    prof = PiecewiseConstantDamping.staircase(lambda t: rng.uniform(D_min, D_max, len(t)), t_end, step,
+                                              description=f"uniform random in [{D_min:g}, {D_max:g}] 1/s, "
+                                                          f"new value every {step * 1e3:g} ms, seed {seed}")
+    return DampedMass(prof, D_min=D_min, D_max=D_max)
+
+
+def design_plants() -> list[DampedMass]:
+    """The three plants of the design exercise 3.5: constant D at 20 and 35 1/s, and a random D(t) (seed 0).
+
+    Returns
+    -------
+    list of DampedMass
+    """
+    return [DampedMass(20.0), DampedMass(35.0), random_damping(0)]

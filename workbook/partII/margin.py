@@ -24,24 +24,19 @@ at most :data:`SURVIVE_FACTOR` times the linear-model miss
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
 from ..core.validate import check_positive
-from ..core.verdict import Verdict, exercise
 from .formulation import input_floor
 from .model import design_model
 from .params import TwoMassParameters
 from .search import min_time
 from .sensitivity import fc_sensitivity
-from .testbed_study import grade_values
 from .verify import verify_profile
 
 __all__ = ["SAFETY", "SURVIVE_FACTOR", "FC_ERRORS", "K_ERRORS", "velocity_deficit", "deficit_bound",
-           "eps_rule", "eps_cap", "linear_miss", "MarginRow", "exact_misses", "margin_row", "margin_sweep",
-           "grade_16", "check_16"]
+           "eps_rule", "eps_cap", "linear_miss", "MarginRow", "exact_misses", "margin_row", "margin_sweep"]
 
 #: Safety factor ``S`` of the creep-margin rule (C1).
 SAFETY = 1.5
@@ -324,77 +319,3 @@ def margin_sweep(params: TwoMassParameters, eps_values, solvers=("CLARABEL",), b
     """
     cap = eps_cap(params, T, braking)            # above it no N reaches the target (C2)
     return [margin_row(params, eps, solvers, braking, T) for eps in eps_values if eps < cap]
-
-
-def grade_16(exercise: str, answer, params: TwoMassParameters | None = None) -> Verdict:
-    """Checker of the exercises of notebook 16 (reference computed from the package).
-
-    Parameters
-    ----------
-    exercise : {"16.1", "16.2", "16.3"}
-    answer : number, dict or None
-        16.1: the rigid-body minimum time with braking (s). 16.2: the exact-plant miss after settling
-        (rad) of the minimum-time profile with braking at ``eps = 1e-4`` on a plant with 1 % more Coulomb
-        friction. 16.3: ``{"eps": rad/s, "braking": bool}`` such that the minimum-time profile survives a
-        +1 % friction error on the exact plant.
-    params : TwoMassParameters, optional
-        Default :func:`~workbook.partII.load_two_mass`.
-
-    Returns
-    -------
-    Verdict
-    """
-    from .formulation import rigid_bound
-    from .params import load_two_mass
-    if exercise not in ("16.1", "16.2", "16.3"):
-        raise ParameterError(f"exercise must be one of '16.1', '16.2', '16.3', got {exercise!r}")
-    if answer is None:
-        return Verdict(exercise, "not attempted", "replace None by your answer and run the cell again")
-    p = load_two_mass() if params is None else params
-    if exercise == "16.1":
-        ref = rigid_bound(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min
-        return grade_values("16.1", answer, ref, "s", "accelerate at (Umax - fc)/J, brake at (Umax + fc)/J: "
-                            "eq. (R2), section 1 of notebook 16 (friction helps the braking)", 1e-3, 0.05)
-    if exercise == "16.2":
-        r = min_time(p, braking=True)
-        return grade_values("16.2", answer, exact_misses(p, r.u, r.T, rel_fc=0.01)[1], "rad",
-                            "the exact plant, not the linear model: the deficit acts on theta1 through "
-                            "d theta1(t_f)/d fc (eq. (5)); the spring does not cancel it", 0.05, 0.3)
-    try:
-        eps, braking = float(answer["eps"]), bool(answer.get("braking", False))
-        row = margin_row(p, eps, braking=braking, fc_errors=(0.005, 0.01), k_errors=())
-    except (KeyError, TypeError, AttributeError, ValueError, IndexError, ParameterError, ParameterTypeError) as exc:
-        return Verdict("16.3", "wrong", f"answer with {{'eps': rad/s, 'braking': bool}}, eps below the cap (C2): {exc}")
-    found = f"t_min = {row.t_min:.3f} s, miss at +1 % fc {row.fc_rest[0.01]:.4f} rad (linear model: {row.fc_linear[0.01]:.4f})"
-    if row.survives(0.01):
-        return Verdict("16.3", "correct", found)
-    return Verdict("16.3", "close" if row.survives(0.005) else "wrong",
-                   f"{found}; mass 1 sticks where the design creeps: compare eps with the deficit (C1)")
-
-
-def check_16(exercise: str, answer, params: TwoMassParameters | None = None) -> str:
-    """:func:`grade_16` printed, as a status string (for scripts; notebooks use ``teaching.exercises.check``).
-
-    Parameters
-    ----------
-    exercise, answer, params : object
-        As in :func:`grade_16`.
-
-    Returns
-    -------
-    str
-    """
-    print(v := grade_16(exercise, answer, params))
-    return v.status
-
-
-_P = "from workbook.partII import load_two_mass, min_time, margin, formulation\np = load_two_mass()\n"
-for _id, _kind, _points, _solution in (
-        ("16.1", "compute", 1, "J = p.J1 + p.J2\n"
-                               "answer_16_1 = formulation.rigid_bound(J, p.Umax, p.fc, p.x_f, braking=True).t_min"),
-        ("16.2", "predict", 2, "r = min_time(p, braking=True)\n"
-                               "answer_16_2 = margin.exact_misses(p, r.u, r.T, rel_fc=0.01)[1]   # after settling"),
-        ("16.3", "design", 2, "N = min_time(p, braking=True).N   # rule (C1) for +1 % fc, below the cap (C2):\n"
-                              "answer_16_3 = {'eps': margin.eps_rule(p, 0.01 * p.fc, N), 'braking': True}")):
-    exercise(_id, "16_creep_margin_and_braking", _kind, _P + _solution, "answer_" + _id.replace(".", "_"),
-             _points)(partial(grade_16, _id))

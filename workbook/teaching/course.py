@@ -6,7 +6,7 @@ notebook that poses a registered exercise, an nbgrader *source* notebook
 
 * the exercise's answer cell (the code cell that sets ``<variable> = None``)
   becomes an autograded-answer cell (``solution``): the model solution of the
-  registration (:func:`workbook.core.verdict.exercise`) sits between
+  registration (:func:`workbook.teaching.exercises.grading.exercise`) sits between
   ``### BEGIN SOLUTION`` and ``### END SOLUTION`` right after the
   ``<variable> = None`` line, so the student release keeps that line and gets
   the stub of ``course/nbgrader_config.py`` (``# YOUR CODE HERE``, no

@@ -1,12 +1,24 @@
-"""The one front end of the exercises of every notebook: ``check("6.1", answer)``.
+"""The exercises of every notebook: the one front end ``check("6.1", answer)``, the grading and every checker.
 
-:func:`check` looks the exercise up in the registry
-:data:`workbook.core.verdict.EXERCISES` (importing every checker module first,
-so that they register: :data:`CHECKER_MODULES`), runs its checker, shows the
-:class:`~workbook.core.verdict.Verdict` (as HTML in Jupyter, as text
-elsewhere) and returns it; a verdict is true only when the answer is correct,
-so a cell can ``assert check("6.1", answer_6_1)`` (the autograded tests of the
-nbgrader version, :mod:`workbook.teaching.course`).
+Modules, one concept each (every checker lives here, none in the science layers):
+
+- :mod:`workbook.teaching.exercises.grading`             the verdict, the registry, the one registration
+  decorator ``exercise``, the one number parser ``parse_number`` and the ``grade_*`` helpers
+- :mod:`workbook.teaching.exercises.partI_basics`        the graders of notebooks 01-03
+- :mod:`workbook.teaching.exercises.partI_apps`          the graders of notebooks 04, 05 and 12
+- :mod:`workbook.teaching.exercises.partI_studies`       the graders of notebooks 06 and 07
+- :mod:`workbook.teaching.exercises.partII_lp`           the graders of notebooks 08-11 and 13
+- :mod:`workbook.teaching.exercises.partII_experiments`  the graders of notebooks 14 and 15
+- :mod:`workbook.teaching.exercises.partII_margin`       the graders of notebook 16
+
+Importing this package imports every checker module (:data:`CHECKER_MODULES`),
+so that each checker registers in :data:`~workbook.teaching.exercises.grading.EXERCISES`;
+nothing else registers an exercise, and importing :mod:`workbook.partI` or
+:mod:`workbook.partII` registers none. :func:`check` looks the exercise up,
+runs its checker, shows the :class:`~workbook.teaching.exercises.grading.Verdict`
+(as HTML in Jupyter, as text elsewhere) and returns it; a verdict is true only
+when the answer is correct, so a cell can ``assert check("6.1", answer_6_1)``
+(the autograded tests of the nbgrader version, :mod:`workbook.teaching.course`).
 
 Each checker computes its reference from the package (never from a stored
 number) and never raises on a student's answer; :func:`check` turns an
@@ -16,33 +28,25 @@ number that brackets it, or the code that computes it.
 """
 from __future__ import annotations
 
-import importlib
-
-from ..core.errors import ParameterError
-from ..core.verdict import EXERCISES as REGISTRY
-from ..core.verdict import Verdict
+from ...core.errors import ParameterError
+from . import partI_apps, partI_basics, partI_studies, partII_experiments, partII_lp, partII_margin
+from .grading import EXERCISES as REGISTRY
+from .grading import Verdict
 
 __all__ = ["CHECKER_MODULES", "load_checkers", "known_exercises", "check"]
 
-#: Modules whose import registers checkers (a missing optional one is skipped).
-CHECKER_MODULES = ("workbook.teaching.exercises_partI", "workbook.teaching.exercises_partII",
-                   "workbook.partI.selfcheck", "workbook.partII.testbed_study", "workbook.partII.margin")
+#: The checker modules (imported above: each registered its checkers on import).
+CHECKER_MODULES = (partI_basics, partI_apps, partI_studies, partII_lp, partII_experiments, partII_margin)
 
 
 def load_checkers() -> dict:
-    """Import every module of :data:`CHECKER_MODULES` that exists, so that its checkers register.
+    """The registry of every checker (all registered when this package was imported).
 
     Returns
     -------
     dict
-        The registry :data:`workbook.core.verdict.EXERCISES`, ``{id: Exercise}``.
+        The registry :data:`workbook.teaching.exercises.grading.EXERCISES`, ``{id: Exercise}``.
     """
-    for name in CHECKER_MODULES:
-        try:
-            importlib.import_module(name)
-        except ModuleNotFoundError as exc:      # an optional module not written yet; nothing else
-            if exc.name != name:
-                raise
     return REGISTRY
 
 
@@ -53,8 +57,7 @@ def known_exercises() -> list[str]:
     -------
     list of str
     """
-    ids = set(load_checkers())
-    return sorted(ids, key=lambda i: tuple(int(x) if x.isdigit() else x for x in i.split(".")))
+    return sorted(REGISTRY, key=lambda i: tuple(int(x) if x.isdigit() else x for x in i.split(".")))
 
 
 class _ShownVerdict(Verdict):
@@ -101,11 +104,10 @@ def check(exercise_id: str, answer, show: bool = True) -> Verdict:
     ParameterError
         For an unknown exercise id (the message lists the known ones).
     """
-    registry = load_checkers()
-    if exercise_id not in registry:
+    if exercise_id not in REGISTRY:
         raise ParameterError(f"exercise must be one of {known_exercises()}, got {exercise_id!r}")
     try:
-        verdict = registry[exercise_id].checker(answer)
+        verdict = REGISTRY[exercise_id].checker(answer)
     except Exception as exc:                     # a checker must never fail on an answer
         verdict = Verdict(exercise_id, "wrong", f"the checker could not evaluate this answer "
                                                 f"({type(exc).__name__}: {exc}); check its type, shape and unit")

@@ -1,10 +1,11 @@
-"""Checkers of the exercises of Part I's notebooks 01-03 (``"1.1"`` ... ``"3.5"``) and their helpers.
+"""The graders of notebooks 01-03 (exercises ``"1.1"`` ... ``"3.5"``).
 
-The checkers of notebooks 04, 05 and 12 are in :mod:`workbook.teaching.exercises_partI_apps`;
-:mod:`workbook.teaching.exercises_partI` imports both.
+The graders of notebooks 04, 05 and 12 are in :mod:`workbook.teaching.exercises.partI_apps`;
+the plants and the stop ratios some of them use (:func:`~workbook.partI.random_damping`,
+:func:`~workbook.partI.design_plants`, :func:`~workbook.partI.stop_ratios`) are Part I's.
 
 Every checker takes the student's answer and returns a
-:class:`~workbook.core.verdict.Verdict`. It computes its reference from the
+:class:`~workbook.teaching.exercises.grading.Verdict`. It computes its reference from the
 package when it is called, mostly by simulation (never a stored number),
 answers *not attempted* for ``None`` and never raises on an answer. A wrong
 answer gets a hint that names the notebook and the equation or cell to use,
@@ -16,64 +17,18 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
+from ...core.errors import ParameterError
+from ...core.sampled import simulate_sampled
+from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, beta_interval, design_plants,
+                      simulate_ideal, stop_ratios)
+from .grading import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
 
-from ..core.sampled import simulate_sampled
-from ..core.verdict import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
-from ..partI import (DampedMass, ImpulseLaw, PiecewiseConstantDamping, SampledImpulseController,
-                     beta_interval, simulate_ideal)
-
-__all__ = ["IDS", "random_damping", "stop_ratios", "design_plants"]
-
-#: The exercise ids registered here.
-IDS = ("1.1", "1.2", "1.3", "1.4", "2.1", "2.2", "2.3", "2.4", "3.1", "3.2", "3.3", "3.4", "3.5")
+__all__: list[str] = []
 
 _NB = {1: "01_free_motion_phase_plane", 2: "02_position_zero_crossing_alpha",
        3: "03_velocity_zero_crossing_beta", 4: "04_numerical_example", 5: "05_linear_axis_case_study",
        12: "12_explorer_partI"}
 _X0 = (-0.3, 20.0)
-
-
-def random_damping(seed: int, D_min: float = 20.0, D_max: float = 35.0, t_end: float = 3.0,
-                   step: float = 5e-3) -> DampedMass:
-    """Damped mass whose ``D`` jumps to a new uniform random value in ``[D_min, D_max]`` every ``step``.
-
-    Parameters
-    ----------
-    seed : int
-        Seed of :func:`numpy.random.default_rng`.
-    D_min, D_max : float
-        Damping bounds (1/s), ``0 < D_min < D_max``.
-    t_end, step : float
-        Length of the profile and hold time (s); the last value holds on after ``t_end``.
-
-    Returns
-    -------
-    DampedMass
-        With a :class:`~workbook.partI.PiecewiseConstantDamping` profile and the bounds of eq. (2).
-    """
-    rng = np.random.default_rng(seed)
-    prof = PiecewiseConstantDamping.staircase(lambda t: rng.uniform(D_min, D_max, len(t)), t_end, step,
-                                              description=f"uniform random in [{D_min:g}, {D_max:g}] 1/s, "
-                                                          f"new value every {step * 1e3:g} ms, seed {seed}")
-    return DampedMass(prof, D_min=D_min, D_max=D_max)
-
-
-def stop_ratios(result) -> list[float]:
-    """Ratios ``|x*_{k+1}| / |x*_k|`` of successive control-(ii) kicks (stops) of a simulation.
-
-    Parameters
-    ----------
-    result : HybridResult or SampledResult
-        A run of the impulse law.
-
-    Returns
-    -------
-    list of float
-        One ratio per pair of successive kicks (empty with fewer than two kicks).
-    """
-    stops = [abs(e.x) for e in result.events if e.kind == "ii"]
-    return [b / a for a, b in zip(stops, stops[1:])]
 
 
 def _not_attempted(eid: str, what: str) -> Verdict:
@@ -277,16 +232,6 @@ def _ex_3_4(answer) -> Verdict:
                         "evaluate the cycle ratio for this design and damping", rel_correct=1e-4)
 
 
-def design_plants() -> list[DampedMass]:
-    """The three plants of the design exercise 3.5: constant D at 20 and 35 1/s, and a random D(t) (seed 0).
-
-    Returns
-    -------
-    list of DampedMass
-    """
-    return [DampedMass(20.0), DampedMass(35.0), random_damping(0)]
-
-
 @exercise("3.5", _NB[3], "design", variable="answer_3_5", points=3, solution=(
     "answer_3_5 = (0.55, 20.0)   # rho <= 0.1 * (40 / 20 - 1) = 0.1 for every D: 0.3 m * 0.1^3 < 1 mm"))
 def _ex_3_5(answer) -> Verdict:
@@ -296,9 +241,11 @@ def _ex_3_5(answer) -> Verdict:
     hint = ("notebook 03, the cycle map: every cycle costs two impulses and shrinks the stop by at most the "
             "cycle ratio at the lower damping bound; ask how small that ratio must be for three cycles, and "
             "keep the kick crossing for every damping")
+    pair = parse_number(answer, size=2)
     try:
-        a, b = (float(v) for v in answer)
-        law = ImpulseLaw(a, b, v_stop=1e-6, x_deadband=1e-3, max_impulses=50)
+        if pair is None:
+            raise ParameterError(f"not a pair of numbers: {answer!r}")
+        law = ImpulseLaw(float(pair[0]), float(pair[1]), v_stop=1e-6, x_deadband=1e-3, max_impulses=50)
     except Exception:  # not a pair, or outside the ranges of eq. (6)
         return Verdict("3.5", "wrong", "answer with a pair alpha, beta with alpha between one half and one "
                                        "and beta positive. " + hint)

@@ -1,7 +1,7 @@
-"""Checkers of the exercises of Part I's notebooks 04, 05 and 12 (``"4.1"`` ... ``"12.4"``).
+"""The graders of notebooks 04, 05 and 12 (exercises ``"4.1"`` ... ``"12.4"``).
 
-Same contract as :mod:`workbook.teaching.exercises_partI_basics`:
-a :class:`~workbook.core.verdict.Verdict` for every answer, the reference computed from
+Same contract as :mod:`workbook.teaching.exercises.partI_basics`:
+a :class:`~workbook.teaching.exercises.grading.Verdict` for every answer, the reference computed from
 the package when called, hints that point to a notebook and an equation or cell.
 """
 from __future__ import annotations
@@ -12,14 +12,11 @@ import math
 
 import numpy as np
 
-from ..core.verdict import Verdict, exercise, grade_bool, grade_int, grade_number
-from ..partI import DampedMass, ImpulseLaw, simulate_ideal
-from .exercises_partI_basics import _NB, _X0, _ideal_rho
+from ...partI import DampedMass, ImpulseLaw, simulate_ideal
+from .grading import Verdict, exercise, grade_bool, grade_int, grade_number
+from .partI_basics import _NB, _X0, _ideal_rho
 
-__all__ = ["IDS"]
-
-#: The exercise ids registered here.
-IDS = ("4.1", "4.2", "4.3", "5.1", "5.2", "5.3", "5.4", "12.1", "12.2", "12.3", "12.4")
+__all__: list[str] = []
 
 
 @exercise("4.1", _NB[4], "predict", variable="answer_4_1", solution=(
@@ -28,7 +25,7 @@ IDS = ("4.1", "4.2", "4.3", "5.1", "5.2", "5.3", "5.4", "12.1", "12.2", "12.3", 
     "answer_4_1 = next(e.v_before for e in res[(0.9, 'ideal')].events if e.control == 'i')"))
 def _ex_4_1(answer) -> Verdict:
     """Velocity (m/s) of the first zero crossing in the numerical example (before any impulse)."""
-    from ..partI import numerical_example
+    from ...partI import numerical_example
     ex = numerical_example()
     r = simulate_ideal(ex.plant, ex.law(ex.alphas[0], "ideal"), ex.x0, ex.t_final)
     ref = next(e.v_before for e in r.events if e.kind == "i")
@@ -68,7 +65,7 @@ def _ex_4_3(answer) -> Verdict:
 # ---------------------------------------------------------------- notebook 05: linear axis
 @functools.lru_cache(maxsize=1)     # the references below are computed once per kernel: a
 def _best_run():                     # student's second check (and every test) answers at once
-    from ..partI import case_runs, load_linear_axis, rank_runs
+    from ...partI import case_runs, load_linear_axis, rank_runs
     p = load_linear_axis()
     return p, rank_runs(case_runs(p, -0.6, n=10, seed=0))["best"][0]
 
@@ -76,7 +73,7 @@ def _best_run():                     # student's second check (and every test) a
 @functools.lru_cache(maxsize=1)
 def _ref_5_1() -> int:
     """Impulses of the best run from -0.6 mm without the hold-off (reference of 5.1)."""
-    from ..partI import controlled_run
+    from ...partI import controlled_run
     p, run = _best_run()
     return controlled_run(dataclasses.replace(p, holdoff=0.0), run, -0.6)[0].n_events
 
@@ -84,7 +81,7 @@ def _ref_5_1() -> int:
 @functools.lru_cache(maxsize=1)
 def _ref_5_4() -> int:
     """Samples of the first pulse train of the best run from -0.6 mm (reference of 5.4)."""
-    from ..partI import controlled_run
+    from ...partI import controlled_run
     p, run = _best_run()
     _, ctrl = controlled_run(p, run, -0.6)
     t = [ti for ti, _ in ctrl.pulses]
@@ -110,7 +107,7 @@ def _ex_5_1(answer) -> Verdict:
     "answer_5_2 = la.crossing_velocity(p.D, 0.0, -0.6, p.v0)"))
 def _ex_5_2(answer) -> Verdict:
     """Crossing velocity (mm/s) of the nominal model (no friction) from -0.6 mm at 50 mm/s."""
-    from ..partI import crossing_velocity, load_linear_axis
+    from ...partI import crossing_velocity, load_linear_axis
     p = load_linear_axis()
     return grade_number("5.2", answer, crossing_velocity(p.D, 0.0, -0.6, p.v0), "mm/s", "notebook 05, "
                         "section 2: with friction switched off the closed form there is the free-motion "
@@ -123,7 +120,7 @@ def _ex_5_2(answer) -> Verdict:
     "answer_5_3 = p.gain * p.u_max * p.dt"))
 def _ex_5_3(answer) -> Verdict:
     """Velocity change (mm/s) of one 500 us sample at full torque, damping neglected over the sample."""
-    from ..partI import load_linear_axis
+    from ...partI import load_linear_axis
     p = load_linear_axis()
     y = DampedMass(p.D).step(0.0, np.array([0.0, 0.0]), p.gain * p.u_max, p.dt)   # exact ZOH step
     return grade_number("5.3", answer, float(y[1]), "mm/s", "notebook 05, section 3: the nominal model's "
@@ -158,7 +155,7 @@ def _ex_12_1(answer) -> Verdict:
 
 
 def _settles(beta: float, kind: str) -> bool:
-    from ..viz.explorer_partI import partI_simulate
+    from ...viz.explorer_partI import partI_simulate
     r = partI_simulate(0.9, beta, 20.0, 35.0, _X0, 0.05, 1e-4, kind)
     return not math.isnan(r.settling_time(0.01 * abs(_X0[0])))
 
@@ -191,7 +188,7 @@ def _ex_12_3(answer) -> Verdict:
     "answer_12_4 = PartIExplorer(alpha=0.6).result.n_events"))
 def _ex_12_4(answer) -> Verdict:
     """Number of impulses of the explorer's exact simulation with alpha = 0.6 (other sliders at start)."""
-    from ..viz.explorer_partI import partI_simulate
+    from ...viz.explorer_partI import partI_simulate
     ref = partI_simulate(0.6, 20.0, 20.0, 35.0, _X0, 0.05, 1e-4, "exact").n_events
     return grade_int("12.4", answer, ref, "notebook 12: set the alpha slider and read the impulse count "
                      "in the info line")

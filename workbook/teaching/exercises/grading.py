@@ -1,4 +1,4 @@
-"""Exercise checking: one verdict type and one registry for the checkers of every notebook.
+"""Grading: one verdict type, one registry, one registration decorator and one number parser.
 
 A checker takes a student's answer and returns a :class:`Verdict`: *correct*,
 *close* (it says how close), *wrong* (with a hint that points to the equation
@@ -7,13 +7,16 @@ or the cell, never to the answer) or *not attempted* (the answer is still
 runs top to bottom. It computes its reference from the package, never from a
 stored number.
 
-Checkers live next to the concept they check (Part I, Part II or teaching
-modules) and register with :func:`exercise`; :func:`workbook.teaching.exercises.check`
-finds them all. Each registration carries the code of a model solution, from
-which the nbgrader source notebooks are built.
+Every checker registers with :func:`exercise` (the only way into the registry
+:data:`EXERCISES`); each registration carries the code of a model solution,
+from which the nbgrader source notebooks are built. Every answer that should
+be a number, or several, is read by :func:`parse_number`; :func:`grade_number`,
+:func:`grade_int`, :func:`grade_bool` and :func:`grade_values` turn the usual
+answers into a verdict. :func:`workbook.teaching.exercises.check` is the front end.
 """
 from __future__ import annotations
 
+import functools
 import html
 import math
 from dataclasses import dataclass
@@ -22,10 +25,10 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import ParameterError
+from ...core.errors import ParameterError
 
 __all__ = ["STATUSES", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "grade_number", "grade_bool",
-           "grade_int"]
+           "grade_int", "grade_values"]
 
 #: The four outcomes of a check.
 STATUSES = ("correct", "close", "wrong", "not attempted")
@@ -104,8 +107,9 @@ EXERCISES: dict[str, Exercise] = {}
 _KINDS = ("compute", "predict", "design", "derive")
 
 
-def exercise(id: str, notebook: str, kind: str, solution: str, variable: str, points: int = 1):
-    """Decorator: register ``checker(answer) -> Verdict`` as exercise ``id``.
+def exercise(id: str, notebook: str, kind: str, solution: str, variable: str | None = None, points: int = 1,
+             unattempted: str | None = None):
+    """Decorator: register ``checker(answer) -> Verdict`` as exercise ``id`` (the one way to register).
 
     Parameters
     ----------
@@ -117,15 +121,19 @@ def exercise(id: str, notebook: str, kind: str, solution: str, variable: str, po
         Its kind (graded difficulty).
     solution : str
         Model-solution code assigning ``variable`` (computed from the package).
-    variable : str
-        The answer variable's name in the notebook.
+    variable : str, optional
+        The answer variable's name in the notebook (default ``answer_<id>`` with ``_`` for ``.``).
     points : int
         Points, >= 1.
+    unattempted : str, optional
+        The message for a ``None`` answer: given, ``None`` is *not attempted* at once, without calling
+        the checker (whose reference may take long); otherwise the checker answers ``None`` itself.
 
     Returns
     -------
     callable
-        The decorator; it returns the checker unchanged.
+        The decorator; it returns the registered checker (with ``unattempted``, the checker behind
+        the ``None`` test; extra arguments are passed on).
     """
     if kind not in _KINDS:
         raise ParameterError(f"kind must be one of {_KINDS}, got {kind!r}")
@@ -133,39 +141,66 @@ def exercise(id: str, notebook: str, kind: str, solution: str, variable: str, po
     def deco(checker):
         if id in EXERCISES:
             raise ParameterError(f"exercise {id!r} registered twice")
-        EXERCISES[id] = Exercise(id, notebook, kind, checker, solution, variable, int(points))
-        return checker
+        registered = checker if unattempted is None else _unless_none(checker, id, unattempted)
+        name = variable if variable is not None else "answer_" + id.replace(".", "_")
+        EXERCISES[id] = Exercise(id, notebook, kind, registered, solution, name, int(points))
+        return registered
     return deco
 
 
-def parse_number(answer):
-    """A student's answer as a finite float, or ``None`` (never raises).
+def _unless_none(checker, exercise_id: str, message: str):
+    """``checker`` behind a test for ``None``: *not attempted* with ``message``, the checker not called."""
+    @functools.wraps(checker)
+    def answered(answer, *args, **kwargs):
+        if answer is None:
+            return Verdict(exercise_id, "not attempted", message)
+        return checker(answer, *args, **kwargs)
+    return answered
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (Real, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+
+
+def parse_number(answer, size: int | None = 1):
+    """A student's answer as finite number(s), or ``None``: the one parser of every checker (never raises).
+
+    A number is a real number of Python or NumPy (``numbers.Real``: also ``Fraction`` or a SymPy
+    ``Float``), not a boolean; lists, tuples and arrays of numbers count entry by entry (flattened).
+    Strings, booleans, complex and non-finite values are not numbers.
 
     Parameters
     ----------
     answer : object
-        Anything ``float()`` accepts (numbers, numeric strings, one-element
-        arrays); booleans are not numbers.
+        The student's answer.
+    size : int or None
+        How many numbers the answer must hold: 1 (a number, or a one-element list or array),
+        ``n > 1`` exactly ``n``, ``None`` any count >= 1.
 
     Returns
     -------
-    float or None
-        ``None`` for a boolean, a non-numeric, an overflowing or a non-finite answer.
+    float, ndarray or None
+        For ``size=1`` a float, otherwise a 1-D float array; ``None`` if the answer is not that many
+        finite numbers.
     """
-    if isinstance(answer, bool):
-        return None
     try:
-        v = float(answer)
-    except (TypeError, ValueError, OverflowError):
+        if _is_number(answer):
+            values = np.array([float(answer)])
+        elif answer is None or isinstance(answer, (str, bytes, bool, np.bool_)):
+            return None
+        else:
+            a = np.asarray(answer)
+            if a.dtype.kind in "iuf":
+                values = a.astype(float).reshape(-1)
+            elif a.dtype == object and all(_is_number(x) for x in a.flat):
+                values = np.array([float(x) for x in a.flat])
+            else:
+                return None
+    except (TypeError, ValueError, OverflowError):   # ragged sequences, huge integers
         return None
-    return v if math.isfinite(v) else None
-
-
-def _as_number(answer):
-    if isinstance(answer, bool) or not isinstance(answer, (Real, np.floating, np.integer)):
+    if values.size == 0 or (size is not None and values.size != size) or not np.all(np.isfinite(values)):
         return None
-    v = float(answer)
-    return v if math.isfinite(v) else None
+    return float(values[0]) if size == 1 else values
 
 
 def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: str,
@@ -198,9 +233,7 @@ def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: st
     if isinstance(answer, (list, tuple, np.ndarray)) and np.size(answer) != 1:
         return Verdict(exercise_id, "wrong", f"answer with one number in {unit}, not a sequence of "
                                              f"{np.size(answer)} values")
-    if isinstance(answer, np.ndarray):
-        answer = answer.reshape(-1)[0]
-    v = _as_number(answer)
+    v = parse_number(answer)
     if v is None:
         return Verdict(exercise_id, "wrong", f"answer with a finite number in {unit}, got {answer!r}")
     err = abs(v - reference)
@@ -210,6 +243,45 @@ def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: st
     if rel <= rel_close:
         return Verdict(exercise_id, "close", f"within {100 * rel:.2g} % of the reference; check rounding or "
                                              f"the last step ({hint})")
+    return Verdict(exercise_id, "wrong", hint)
+
+
+def grade_values(exercise_id: str, answer, reference, unit: str, hint: str, rel_correct: float,
+                 rel_close: float) -> Verdict:
+    """Grade a number or a tuple of numbers against a reference, relative to its largest entry.
+
+    Parameters
+    ----------
+    exercise_id : str
+        The exercise.
+    answer : number, sequence of numbers or None
+        The student's answer (``None``: not attempted; never raises).
+    reference : number or sequence of numbers
+        Computed by the package.
+    unit : str
+        Unit(s) of the answer, named in the messages.
+    hint : str
+        Shown with *close* and *wrong* (points to an equation, not the answer).
+    rel_correct, rel_close : float
+        Tolerances for *correct* and *close*, relative to the largest reference entry.
+
+    Returns
+    -------
+    Verdict
+    """
+    if answer is None:
+        return Verdict(exercise_id, "not attempted", f"set the answer (in {unit}) and run the cell again")
+    r = np.asarray(reference, dtype=float).reshape(-1)
+    a = parse_number(answer, size=None)
+    if a is None or a.shape != r.shape:
+        what = "one finite number" if r.size == 1 else f"{r.size} finite numbers"
+        return Verdict(exercise_id, "wrong", f"answer with {what} in {unit}, got {answer!r:.60}")
+    err, scale = float(np.max(np.abs(a - r))), float(np.max(np.abs(r)))
+    if err <= rel_correct * scale:
+        shown = f"{a[0]:.6g}" if a.size == 1 else np.array2string(a, precision=5)
+        return Verdict(exercise_id, "correct", f"{shown} {unit}")
+    if err <= rel_close * scale:
+        return Verdict(exercise_id, "close", f"within {100 * err / scale:.2g} % of the reference; {hint}")
     return Verdict(exercise_id, "wrong", hint)
 
 
@@ -261,7 +333,7 @@ def grade_int(exercise_id: str, answer, reference: int, hint: str, close: int = 
     """
     if answer is None:
         return Verdict(exercise_id, "not attempted", "set the answer (a whole number) and run the cell again")
-    v = _as_number(answer)
+    v = parse_number(answer)
     if v is None or v != int(v):
         return Verdict(exercise_id, "wrong", f"answer with a whole number, got {answer!r}")
     d = abs(int(v) - int(reference))

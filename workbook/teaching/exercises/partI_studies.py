@@ -1,7 +1,7 @@
-"""Checkers of the exercises of notebooks 06 and 07 (registered as ``"6.1"`` ... ``"7.3"``).
+"""The graders of notebooks 06 and 07 (exercises ``"6.1"`` ... ``"7.3"``).
 
 Every checker takes the student's answer and returns a
-:class:`~workbook.core.verdict.Verdict`; it computes its reference from the
+:class:`~workbook.teaching.exercises.grading.Verdict`; it computes its reference from the
 package when it is called (never a stored number), accepts reasonable
 numerical differences, answers *not attempted* for ``None`` and never raises
 on an answer. A wrong answer gets a hint that points to the equation or the
@@ -13,15 +13,11 @@ from __future__ import annotations
 
 import math
 
-from ..core.errors import ParameterError
-from ..core.verdict import EXERCISES as REGISTRY
-from ..core.verdict import Verdict, exercise, grade_int, grade_number, parse_number
-from .pulses import velocity_ratio_pulse
+from ...partI.pulses import velocity_ratio_pulse
+from .grading import Verdict, exercise, grade_int, grade_number, parse_number
 
-__all__ = ["VERDICTS", "EXERCISES", "check"]
+__all__: list[str] = []
 
-#: The possible verdicts (statuses).
-VERDICTS = ("correct", "close", "wrong", "not attempted")
 _NB6, _NB7 = "06_sampling_pulses_noise", "07_frf_and_robust_baselines"
 
 
@@ -41,7 +37,7 @@ def _ex_6_1(answer) -> Verdict:
     "answer_6_2 = sampling.sampling_sweep([1000.0], alphas=[0.9])[0]['control (i)']"))
 def _ex_6_2(answer) -> Verdict:
     """Number of control-(i) impulses of the sampled law at 1 kHz, alpha = 0.9 (numerical example)."""
-    from .sampling import sampling_sweep
+    from ...partI.sampling import sampling_sweep
     ref = sampling_sweep([1000.0], alphas=[0.9])[0]["control (i)"]
     return grade_int("6.2", answer, ref, "each crossing multiplies |v| by the ratio of eq. (12) with the "
                      "detection delay (section 2 of notebook 06); count the crossings until |v| falls to the "
@@ -56,8 +52,8 @@ def _ex_6_3(answer) -> Verdict:
     """Hysteresis band h (m): false control-(i) detections at rest <= 1 per second, h <= x_deadband.
 
     sigma_x = 2 um, velocity sensor noise sqrt(2) sigma_x / dt, 10 kHz, the example's dead bands."""
-    from .detection import predicted_detector_rate
-    from .example import numerical_example
+    from ...partI.detection import predicted_detector_rate
+    from ...partI.example import numerical_example
     if answer is None:
         return Verdict("6.3", "not attempted", "set h (a number in m) and run the cell again")
     ex = numerical_example()
@@ -85,7 +81,7 @@ def _ex_6_3(answer) -> Verdict:
     "answer_7_1 = abs(complex(frf.model_frf(d / (2 * math.pi), d, b)))"))
 def _ex_7_1(answer) -> Verdict:
     """|v/u| of b / (s + d) at the corner frequency f = d / (2 pi), paper's d and b ((mm/s)/(N m))."""
-    from .frf import model_frf
+    from ...partI.frf import model_frf
     d, b = 22.15, 2.077e4
     ref = abs(complex(model_frf(d / (2 * math.pi), d, b)))
     return grade_number("7.1", answer, ref, "(mm/s)/(N m)",
@@ -102,9 +98,9 @@ def _ex_7_1(answer) -> Verdict:
     "answer_7_2 = frf.frf_experiment(axis, 0.02, st, p.dt)['fit'].d"))
 def _ex_7_2(answer) -> Verdict:
     """Identified damping d (1/s) of the virtual axis at 0.02 N m excitation (settings of partI_studies)."""
-    from .axis_model import LinearAxis, load_linear_axis
-    from .frf import frf_experiment
-    from .studies import load_studies
+    from ...partI.axis_model import LinearAxis, load_linear_axis
+    from ...partI.frf import frf_experiment
+    from ...partI.studies import load_studies
     s, p = load_studies(), load_linear_axis()
     ref = frf_experiment(LinearAxis(p, p.coulomb, n_sub=int(s.value("frf_substeps"))), 0.02, s, p.dt)["fit"].d
     return grade_number("7.2", answer, ref, "1/s",
@@ -115,10 +111,10 @@ def _ex_7_2(answer) -> Verdict:
 
 
 def _pd_rows(w: float):
-    from .baselines import PDController, pd_gains
-    from .comparison import compare
-    from .robust_study import mass_setup
-    from .studies import load_studies
+    from ...partI.baselines import PDController, pd_gains
+    from ...partI.comparison import compare
+    from ...partI.robust_study import mass_setup
+    from ...partI.studies import load_studies
     su, u_max = mass_setup(), load_studies().value("u_max_mass")
     return compare({"pd": lambda: PDController(*pd_gains(w, 27.5), u_max)} | su.impulse,
                    su.plants, su.x0, su.t_final, su.dt, su.band)
@@ -145,33 +141,3 @@ def _ex_7_3(answer) -> Verdict:
     if (ts <= 0.055 or fast) and (norm <= 1.1 * budget or cheap):
         return Verdict("7.3", "close", f"{found}. " + hint)
     return Verdict("7.3", "wrong", f"{found}. " + hint)
-
-
-#: Exercise id -> checker (``checker(answer) -> Verdict``) of notebooks 06 and 07.
-EXERCISES = {k: REGISTRY[k].checker for k in ("6.1", "6.2", "6.3", "7.1", "7.2", "7.3")}
-
-
-def check(exercise: str, answer, quiet: bool = False) -> str:
-    """Check ``answer`` to ``exercise`` and return the status (kept for scripts; notebooks use
-    :func:`workbook.teaching.exercises.check`, which returns the :class:`Verdict`).
-
-    Parameters
-    ----------
-    exercise : str
-        One of :data:`EXERCISES` (``"6.1"`` ... ``"7.3"``).
-    answer : object
-        The student's answer; ``None`` means not attempted.
-    quiet : bool
-        Do not print the verdict.
-
-    Returns
-    -------
-    str
-        One of :data:`VERDICTS`.
-    """
-    if exercise not in EXERCISES:
-        raise ParameterError(f"exercise must be one of {sorted(EXERCISES)}, got {exercise!r}")
-    v = EXERCISES[exercise](answer)
-    if not quiet:
-        print(v)
-    return v.status

@@ -1,0 +1,64 @@
+"""The graders of notebook 16 (exercises ``"16.1"`` ... ``"16.3"``): braking and the creep margin.
+
+Each checker computes its reference from the package (:mod:`workbook.partII.margin`,
+:func:`~workbook.partII.formulation.rigid_bound`) when the answer is given (a
+``None`` answer is *not attempted* at once), returns a
+:class:`~workbook.teaching.exercises.grading.Verdict` and takes the parameters as the
+optional keyword ``params`` (default :func:`~workbook.partII.load_two_mass`).
+"""
+from __future__ import annotations
+
+from ...core.errors import ParameterError, ParameterTypeError
+from ...partII import load_two_mass, min_time
+from ...partII.formulation import rigid_bound
+from ...partII.margin import exact_misses, margin_row
+from .grading import Verdict, exercise, grade_values, parse_number
+
+__all__: list[str] = []
+
+_NB = "16_creep_margin_and_braking"
+_NONE = "replace None by your answer and run the cell again"
+_P = "from workbook.partII import load_two_mass, min_time, margin, formulation\np = load_two_mass()\n"
+
+
+@exercise("16.1", _NB, "compute", unattempted=_NONE, solution=(
+    _P + "J = p.J1 + p.J2\n"
+    "answer_16_1 = formulation.rigid_bound(J, p.Umax, p.fc, p.x_f, braking=True).t_min"))
+def _ex_16_1(answer, params=None) -> Verdict:
+    """The rigid-body minimum time with braking (s)."""
+    p = load_two_mass() if params is None else params
+    ref = rigid_bound(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min
+    return grade_values("16.1", answer, ref, "s", "accelerate at (Umax - fc)/J, brake at (Umax + fc)/J: "
+                        "eq. (R2), section 1 of notebook 16 (friction helps the braking)", 1e-3, 0.05)
+
+
+@exercise("16.2", _NB, "predict", points=2, unattempted=_NONE, solution=(
+    _P + "r = min_time(p, braking=True)\n"
+    "answer_16_2 = margin.exact_misses(p, r.u, r.T, rel_fc=0.01)[1]   # after settling"))
+def _ex_16_2(answer, params=None) -> Verdict:
+    """The exact-plant miss after settling (rad) of the minimum-time profile with braking, 1 % more fc."""
+    p = load_two_mass() if params is None else params
+    r = min_time(p, braking=True)
+    return grade_values("16.2", answer, exact_misses(p, r.u, r.T, rel_fc=0.01)[1], "rad",
+                        "the exact plant, not the linear model: the deficit acts on theta1 through "
+                        "d theta1(t_f)/d fc (eq. (5)); the spring does not cancel it", 0.05, 0.3)
+
+
+@exercise("16.3", _NB, "design", points=2, unattempted=_NONE, solution=(
+    _P + "N = min_time(p, braking=True).N   # rule (C1) for +1 % fc, below the cap (C2):\n"
+    "answer_16_3 = {'eps': margin.eps_rule(p, 0.01 * p.fc, N), 'braking': True}"))
+def _ex_16_3(answer, params=None) -> Verdict:
+    """``{"eps": rad/s, "braking": bool}``: the minimum-time profile survives +1 % Coulomb friction (exact plant)."""
+    p = load_two_mass() if params is None else params
+    try:
+        eps, braking = parse_number(answer["eps"]), bool(answer.get("braking", False))
+        if eps is None:
+            raise ParameterError(f"eps must be a finite number, got {answer['eps']!r}")
+        row = margin_row(p, eps, braking=braking, fc_errors=(0.005, 0.01), k_errors=())
+    except (KeyError, TypeError, AttributeError, ValueError, IndexError, ParameterError, ParameterTypeError) as exc:
+        return Verdict("16.3", "wrong", f"answer with {{'eps': rad/s, 'braking': bool}}, eps below the cap (C2): {exc}")
+    found = f"t_min = {row.t_min:.3f} s, miss at +1 % fc {row.fc_rest[0.01]:.4f} rad (linear model: {row.fc_linear[0.01]:.4f})"
+    if row.survives(0.01):
+        return Verdict("16.3", "correct", found)
+    return Verdict("16.3", "close" if row.survives(0.005) else "wrong",
+                   f"{found}; mass 1 sticks where the design creeps: compare eps with the deficit (C1)")
