@@ -196,3 +196,19 @@ def test_values_off_a_slider_are_refused_not_clamped():
     with pytest.raises(ParameterError, match=r"alpha must lie on its slider, in \[0.51, 0.99\]"):
         e.set(alpha=1.5)
     assert e.sliders["alpha"].value == 0.9                 # unchanged
+
+
+def test_explorer_and_its_exercises_use_one_model_error_scenario():
+    """Exercise 13.x grades the picture the student sees: the explorer's plant is the checker's plant."""
+    from workbook.partII import load_two_mass, perturbed_plant
+    from workbook.viz import PartIIExplorer
+    from workbook.teaching.exercises import partII_lp
+    ex = PartIIExplorer()
+    ex.controls["T"].value = 0.005
+    ex.controls["k_err"].value = 20
+    ex.controls["f_err"].value = 1
+    ref = partII_lp._explorer_run("nominal", k_err=20, f_err=1)
+    assert ex.verification.residual_after == ref.residual_after
+    np.testing.assert_array_equal(ex.verification.final_error, ref.final_error)
+    pl = perturbed_plant(load_two_mass(), k_err=0.2, f_err=0.01)
+    assert pl.k == pytest.approx(1.2 * load_two_mass().k, rel=1e-15)

@@ -15,8 +15,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ...partII import (FAST_SOLVERS, decimate, design_model, discretize, fc_sensitivity, lifted_lp, load_two_mass,
-                       min_time, papwc_pulse, predict_states, rigid_body_min_time, rigid_pulse_displacement,
-                       sensitivity_matrices_paper, simulate_stickslip, stiffness_sweep, verify_profile)
+                       min_time, papwc_pulse, perturbed_plant, predict_states, rigid_body_min_time,
+                       rigid_pulse_displacement, sensitivity_matrices_paper, simulate_stickslip, stiffness_sweep,
+                       verify_profile)
 from ...partII.margin import SURVIVE_FACTOR, eps_cap, exact_misses, linear_miss
 from .grading import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
 
@@ -358,8 +359,7 @@ def _ex_11_5(answer):
 def _explorer_run(design, k_err=0.0, f_err=0.0):
     """What the explorer shows at T = 5 ms: :func:`verify_profile` on the plant with the errors (in %)."""
     p, r = _params(), _design(design, T=0.005)
-    f = 1 + f_err / 100
-    plant = p.plant(k=p.k * (1 + k_err / 100), fc=p.fc * f, fs=p.fs * f)
+    plant = perturbed_plant(p, k_err=k_err / 100, f_err=f_err / 100)     # the explorer's own scenario
     return verify_profile(p, r.u, r.T, t_after=0.5, plant=plant)
 
 
