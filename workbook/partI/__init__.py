@@ -7,8 +7,8 @@ M. Ruderman and M. Iwasaki, IECON 2014. Modules, one concept each:
 - :mod:`~workbook.partI.ideal`       the law (3), its exact hybrid simulation, the ratios of its stops
 - :mod:`~workbook.partI.controller`  the law as a sampled controller
 - :mod:`~workbook.partI.example`     the numerical example of Sec. III (Fig. 6)
-- :mod:`~workbook.partI.axis_model`  the virtual linear axis of Sec. IV: parameters, plant
-- :mod:`~workbook.partI.axis`        the case study on it: pulse-modulated law, seeded runs
+- :mod:`~workbook.partI.linear_axis` the case study of Sec. IV: the virtual linear axis, the pulse-modulated law,
+  seeded runs
 - :mod:`~workbook.partI.pulses`, :mod:`~workbook.partI.sampling`  equal-area pulses, sampling rate (notebook 06)
 - :mod:`~workbook.partI.noise`, :mod:`~workbook.partI.detection`  sensor noise, remedies, detector statistics
 - :mod:`~workbook.partI.frf`         FRF identification of the nominal model (Fig. 8, notebook 07)
@@ -16,9 +16,9 @@ M. Ruderman and M. Iwasaki, IECON 2014. Modules, one concept each:
   PD, PID, bang-bang, sliding mode; metrics, tuning, the comparison study
 - :mod:`~workbook.partI.studies`     the settings of the studies (notebooks 06, 07)
 """
-from .axis import (AxisParameters, AxisRun, LinearAxis, PulseModulatedController, case_runs,
-                   controlled_run, crossing_velocity, draw_runs, free_motion, identify_coulomb,
-                   load_linear_axis, rank_runs)
+from .linear_axis import (AxisParameters, AxisRun, LinearAxis, PulseModulatedController, case_runs,
+                          controlled_run, crossing_velocity, draw_runs, free_motion, identify_coulomb,
+                          load_linear_axis, rank_runs)
 from .controller import SampledImpulseController
 from .example import (NumericalExample, format_table, numerical_example, run_numerical_example,
                       summary_table)

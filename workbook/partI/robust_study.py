@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 from ..core.plant import Plant
 from ..core.validate import check_int
-from .axis import PulseModulatedController, draw_runs, load_linear_axis
+from .linear_axis import PulseModulatedController, draw_runs, load_linear_axis
 from .comparison import baseline_families, compare, tune
 from .controller import SampledImpulseController
 from .example import numerical_example

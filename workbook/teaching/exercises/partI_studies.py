@@ -98,7 +98,7 @@ def _ex_7_1(answer) -> Verdict:
     "answer_7_2 = frf.frf_experiment(axis, 0.02, st, p.dt)['fit'].d"))
 def _ex_7_2(answer) -> Verdict:
     """Identified damping d (1/s) of the virtual axis at 0.02 N m excitation (settings of partI_studies)."""
-    from ...partI.axis_model import LinearAxis, load_linear_axis
+    from ...partI.linear_axis import LinearAxis, load_linear_axis
     from ...partI.frf import frf_experiment
     from ...partI.studies import load_studies
     s, p = load_studies(), load_linear_axis()
