@@ -20,8 +20,8 @@ R. Kased and T. Singh (University at Buffalo). Modules, one concept each:
 - :mod:`~workbook.partII.verify`       a profile on the exact plant
 - :mod:`~workbook.partII.export`       decimation and CSV for a real-time loop
 - :mod:`~workbook.partII.studies`      stiffness sweeps, the readings of Table I
-- :mod:`~workbook.partII.testbed`      the seeded virtual testbed of the 25 experiments (Figs. 3-8)
-- :mod:`~workbook.partII.testbed_draw` the seeded run-to-run variation and the draw of one run's plant
+- :mod:`~workbook.partII.testbed`      the seeded virtual testbed of the 25 experiments (Figs. 3-8): the assumed
+  run-to-run variation, the draw of one run's plant, its simulation
 - :mod:`~workbook.partII.testbed_study`  the paper's profiles on the testbed, the 5 ms export question
 - :mod:`~workbook.partII.pulse_sizing` PWC/PAPWC pulse sizing of the correction
 - :mod:`~workbook.partII.feedback`     equal-area pulses at measured stops of mass 1 (joining Part I)
