@@ -8,8 +8,7 @@ R. Kased and T. Singh (University at Buffalo). Modules, one concept each:
 - :mod:`~workbook.partII.modal`        closed-form (modal) flow of each mode, decomposed once per plant
 - :mod:`~workbook.partII.flows`        the flows of a plant's modes, cached, and its event functionals
 - :mod:`~workbook.partII.crossing`     event location and extrema on the closed-form flows
-- :mod:`~workbook.partII.segments`     the simulation result: segments and events
-- :mod:`~workbook.partII.stickslip`    exact event-driven stick-slip simulation
+- :mod:`~workbook.partII.stickslip`    exact event-driven stick-slip simulation and its result (segments, events)
 - :mod:`~workbook.partII.reference`    fine time stepping and energy: independent checks
 - :mod:`~workbook.partII.sensitivity`  sensitivity states w.r.t. k, eqs. (9)-(16)
 - :mod:`~workbook.partII.model`        ZOH design model, eqs. (3), (5)
