@@ -6,7 +6,7 @@ M. Ruderman and M. Iwasaki, IECON 2014. Modules, one concept each:
 - :mod:`~workbook.partI.rules`       design rules (6), (12), (15), (17) and our cycle map
 - :mod:`~workbook.partI.ideal`       the law (3), its exact hybrid simulation, the ratios of its stops
 - :mod:`~workbook.partI.controller`  the law as a sampled controller
-- :mod:`~workbook.partI.example`     the numerical example of Sec. III (Fig. 6)
+- :mod:`~workbook.partI.example`     the numerical example of Sec. III (Fig. 6), and runs like it (the explorer's)
 - :mod:`~workbook.partI.linear_axis` the case study of Sec. IV: the virtual linear axis, the pulse-modulated law,
   seeded runs
 - :mod:`~workbook.partI.pulses`, :mod:`~workbook.partI.sampling`  equal-area pulses, sampling rate (notebook 06)
@@ -20,10 +20,10 @@ from .linear_axis import (AxisParameters, AxisRun, LinearAxis, PulseModulatedCon
                           controlled_run, crossing_velocity, draw_runs, free_motion, identify_coulomb,
                           load_linear_axis, rank_runs)
 from .controller import SampledImpulseController
-from .example import (NumericalExample, format_table, numerical_example, run_numerical_example,
+from .example import (NumericalExample, example_run, format_table, numerical_example, run_numerical_example,
                       summary_table)
 from .ideal import HybridResult, Impulse, ImpulseLaw, simulate_ideal, stop_ratios
-from .plant import DampedMass, PiecewiseConstantDamping, design_plants, random_damping
+from .plant import DampedMass, PiecewiseConstantDamping, design_plants, random_damping, sinusoidal_damping
 from .baselines import BangBangController, PDController, PIDController, SlidingModeController
 from .comparison import control_metrics
 from .frf import NominalModel, estimate_frf, fit_first_order, frf_experiment, random_binary_signal
@@ -33,10 +33,11 @@ from .studies import load_studies
 from .rules import (beta_for_cycle_ratio, beta_interval, beta_min, cycle_map_with_threshold,
                     cycle_ratio, jump_control_i, reach_ratio, velocity_ratio)
 
-__all__ = ["DampedMass", "PiecewiseConstantDamping", "random_damping", "design_plants", "velocity_ratio",
+__all__ = ["DampedMass", "PiecewiseConstantDamping", "sinusoidal_damping", "random_damping", "design_plants",
+           "velocity_ratio",
            "jump_control_i", "reach_ratio", "beta_min", "cycle_ratio", "beta_for_cycle_ratio", "beta_interval",
            "cycle_map_with_threshold", "ImpulseLaw", "Impulse", "HybridResult", "simulate_ideal", "stop_ratios",
-           "SampledImpulseController", "NumericalExample", "numerical_example",
+           "SampledImpulseController", "NumericalExample", "numerical_example", "example_run",
            "run_numerical_example", "summary_table", "format_table", "AxisParameters",
            "load_linear_axis", "LinearAxis", "identify_coulomb", "crossing_velocity",
            "PulseModulatedController", "AxisRun", "draw_runs", "free_motion", "controlled_run",

@@ -11,10 +11,13 @@ from ..core.sampled import simulate_sampled
 from ..core.validate import check_finite_array, check_positive, check_range
 from .controller import SampledImpulseController
 from .ideal import ImpulseLaw, simulate_ideal
-from .plant import DampedMass, PiecewiseConstantDamping
+from .plant import DampedMass, sinusoidal_damping
 
-__all__ = ["NumericalExample", "numerical_example", "run_numerical_example", "summary_table",
+__all__ = ["NumericalExample", "numerical_example", "run_numerical_example", "example_run", "summary_table",
            "format_table"]
+
+#: Simulations :func:`example_run` offers.
+RUN_KINDS = ("exact", "sampled")
 
 
 @dataclass(frozen=True)
@@ -107,12 +110,10 @@ def numerical_example(source="partI_numerical_example") -> NumericalExample:
     if amp >= mean:
         raise ParameterError(f"damping.amplitude must be < damping.mean = {mean} (positive damping), got {amp}")
     t_final = check_positive(v("t_final"), "t_final")
-    profile = PiecewiseConstantDamping.staircase(
-        lambda t: mean + amp * np.sin(2 * np.pi * t / period), t_final, step,
-        description=f"D(t) = {mean:g} + {amp:g} sin(2 pi t / {period:g} s), held over {step * 1e3:g} ms steps")
+    plant = sinusoidal_damping(mean - amp, mean + amp, t_final, period, step)
     alphas = tuple(check_range(a, "alphas", 0.5, 1.0) for a in np.atleast_1d(v("alphas")))
     return NumericalExample(
-        plant=DampedMass(profile, D_min=mean - amp, D_max=mean + amp),
+        plant=plant,
         x0=check_finite_array(v("x0"), "x0", shape=(2,)),
         alphas=alphas,
         beta=check_positive(v("beta"), "beta"),
@@ -125,6 +126,44 @@ def numerical_example(source="partI_numerical_example") -> NumericalExample:
         settle_band=check_positive(v("settle_band"), "settle_band"),
         parameters=ps,
     )
+
+
+def example_run(alpha: float, beta: float, D_min: float, D_max: float, x0, v_stop: float,
+                x_deadband: float, kind: str = "exact", t_final: float = 1.0, dt: float = 1e-4):
+    """One run of the impulse law on the example's kind of damping, for any settings (the Part I explorer's run).
+
+    Parameters
+    ----------
+    alpha : float
+        ``0.5 < alpha < 1``.
+    beta : float
+        > 0 (1/s).
+    D_min, D_max : float
+        Damping range (1/s), see :func:`~workbook.partI.sinusoidal_damping`.
+    x0 : array_like, shape (2,)
+        Initial ``[x (m), v (m/s)]``.
+    v_stop : float
+        Stop-detector threshold (m/s), > 0.
+    x_deadband : float
+        Position dead band (m), >= 0; the velocity dead band is ``v_stop``.
+    kind : {"exact", "sampled"}
+        Exact hybrid simulation or the sampled law at ``1/dt``.
+    t_final, dt : float
+        Simulated time and sample time (s), > 0.
+
+    Returns
+    -------
+    HybridResult or SampledResult
+    """
+    if kind not in RUN_KINDS:
+        raise ParameterError(f"kind must be one of {RUN_KINDS}, got {kind!r}")
+    plant = sinusoidal_damping(D_min, D_max, t_final)
+    law = ImpulseLaw(alpha=alpha, beta=beta, v_stop=v_stop, x_deadband=x_deadband,
+                     v_deadband=v_stop, max_impulses=2000)
+    x0 = check_finite_array(x0, "x0", shape=(2,))
+    if kind == "exact":
+        return simulate_ideal(plant, law, x0, t_final)
+    return simulate_sampled(plant, SampledImpulseController(law, dt), x0, t_final, dt)
 
 
 def run_numerical_example(ex: NumericalExample | None = None, **law_overrides) -> dict:

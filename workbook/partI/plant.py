@@ -12,7 +12,7 @@ from ..core.plant import Plant
 from ..core.validate import check_finite_array, check_positive
 from ..core.errors import ParameterError
 
-__all__ = ["PiecewiseConstantDamping", "DampedMass", "random_damping", "design_plants"]
+__all__ = ["PiecewiseConstantDamping", "DampedMass", "sinusoidal_damping", "random_damping", "design_plants"]
 
 
 @dataclass(frozen=True)
@@ -323,6 +323,44 @@ class DampedMass(Plant):
         a = x0[0] + x0[1] / self.D_max
         b = x0[0] + x0[1] / self.D_min
         return (min(a, b), max(a, b))
+
+
+def sinusoidal_damping(D_min: float, D_max: float, t_final: float = 1.0, period: float = 0.4,
+                       step: float = 0.01) -> DampedMass:
+    """The damped mass whose ``D(t)`` sweeps ``[D_min, D_max]``: the numerical example's damping (Sec. III).
+
+    ``D(t) = mean + amp sin(2 pi t / period)`` held over ``step`` (s), with
+    ``mean = (D_min + D_max)/2`` and ``amp = (D_max - D_min)/2``; constant
+    ``D`` when ``D_min == D_max``. The numerical example
+    (:func:`~workbook.partI.numerical_example`) and the Part I explorer both
+    build their plants here.
+
+    Parameters
+    ----------
+    D_min, D_max : float
+        Damping range (1/s), ``0 < D_min <= D_max``.
+    t_final, period, step : float
+        Length of the profile, period of the sweep and hold time (s), > 0.
+
+    Returns
+    -------
+    DampedMass
+        ``DampedMass(D_min)`` for a constant ``D``, else the mass with the
+        staircase profile and the bounds ``D_min``, ``D_max``.
+    """
+    D_min = check_positive(D_min, "D_min")
+    D_max = check_positive(D_max, "D_max")
+    if D_min > D_max:
+        raise ParameterError(f"D_min must be <= D_max, got D_min={D_min} > D_max={D_max}")
+    t_final, period, step = (check_positive(t_final, "t_final"), check_positive(period, "period"),
+                             check_positive(step, "step"))
+    if D_min == D_max:
+        return DampedMass(D_min)
+    mean, amp = (D_min + D_max) / 2, (D_max - D_min) / 2
+    prof = PiecewiseConstantDamping.staircase(
+        lambda t: mean + amp * np.sin(2 * np.pi * t / period), t_final, step,
+        description=f"D(t) = {mean:g} + {amp:g} sin(2 pi t / {period:g} s), held over {step * 1e3:g} ms steps")
+    return DampedMass(prof, D_min=D_min, D_max=D_max)
 
 
 def random_damping(seed: int, D_min: float = 20.0, D_max: float = 35.0, t_end: float = 3.0,

@@ -14,9 +14,9 @@ It may import the core and both papers' subpackages; nothing below it imports it
   the one meshcat server, recorded clips and how they are shown, scene helpers
 - :mod:`~workbook.viz.scene_partI`, :mod:`~workbook.viz.scene_partII`, :mod:`~workbook.viz.scene_axis`,
   :mod:`~workbook.viz.clip_registry`: the 3-D scenes and the default clips
-- :mod:`~workbook.viz.limits`, :mod:`~workbook.viz.explorer_figure`, :mod:`~workbook.viz.explorer_runs`,
-  :mod:`~workbook.viz.explorer_partI`, :mod:`~workbook.viz.explorer_partII`: the widget explorers,
-  their blitting helpers (snapping limits, the PNG figure) and the Part I explorer's simulations
+- :mod:`~workbook.viz.limits`, :mod:`~workbook.viz.explorer_figure`,
+  :mod:`~workbook.viz.explorer_partI`, :mod:`~workbook.viz.explorer_partII`: the widget explorers and
+  their blitting helpers (snapping limits, the PNG figure); their runs come from the science layers
 """
 from .clip_registry import CLIPS, export_clips
 from .clips import MODES, Clip, display_mode, show

@@ -34,13 +34,13 @@ import numpy as np
 
 from ..core.validate import check_finite_array, check_positive, check_range
 from .explorer_figure import explorer_figure, freeze_layout, panel_cells, redraw_cells, render_png
-from .explorer_runs import _KINDS, partI_damping, partI_simulate
 from .style import COLORS, STYLE
 from .limits import nice_step, sticky_limits
-from ..partI import beta_interval
+from ..partI import beta_interval, example_run
+from ..partI.example import RUN_KINDS
 from ..core.errors import ParameterError
 
-__all__ = ["partI_damping", "partI_simulate", "PartIExplorer"]  # the first two re-exported from explorer_runs
+__all__ = ["PartIExplorer"]
 
 
 def _check_on_slider(name: str, slider, value) -> None:
@@ -105,8 +105,8 @@ class PartIExplorer:
                            v_stop=check_positive(v_stop, "v_stop"),
                            x_deadband=check_positive(x_deadband, "x_deadband", allow_zero=True),
                            kind=kind)
-        if kind not in _KINDS:
-            raise ParameterError(f"kind must be one of {_KINDS}, got {kind!r}")
+        if kind not in RUN_KINDS:
+            raise ParameterError(f"kind must be one of {RUN_KINDS}, got {kind!r}")
         if not 0 < D_range[0] <= D_range[1]:
             raise ParameterError(f"D_range must satisfy 0 < D_min <= D_max, got {tuple(D_range)}")
         lay = w.Layout(width="340px")
@@ -130,7 +130,7 @@ class PartIExplorer:
                                            step=0.1, description="dead band (m)",
                                            continuous_update=False, layout=lay, style=st,
                                            readout_format=".1e"),
-            "kind": w.ToggleButtons(options=list(_KINDS), value=kind, description="simulation",
+            "kind": w.ToggleButtons(options=list(RUN_KINDS), value=kind, description="simulation",
                                     style=st),
         }
         requested = dict(alpha=alpha, beta=beta, D=tuple(D_range), x=x0[0], v=x0[1], v_stop=v_stop,
@@ -161,7 +161,7 @@ class PartIExplorer:
             ax_reg = fig.add_subplot(gs[0, 1])
             sub = gs[1, :].subgridspec(1, 2)
             ax_x, ax_v = fig.add_subplot(sub[0, 0]), fig.add_subplot(sub[0, 1])
-            r = partI_simulate(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),
+            r = example_run(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),
                                p["v_stop"], p["x_deadband"], p["kind"])
             plot_phase(r, ax=ax_ph, mark_impulses=False)
             plot_time_response(r, axes=(ax_x, ax_v))
@@ -342,7 +342,7 @@ class PartIExplorer:
         p = self.params
         if p["D_min"] <= 0 or p["D_min"] > p["D_max"]:
             raise ParameterError(f"D range must satisfy 0 < D_min <= D_max, got {p['D_min']}, {p['D_max']}")
-        r = partI_simulate(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),
+        r = example_run(p["alpha"], p["beta"], p["D_min"], p["D_max"], (p["x"], p["v"]),
                            p["v_stop"], p["x_deadband"], p["kind"])
         self.result = r
         t, xv = r.dense(1500)

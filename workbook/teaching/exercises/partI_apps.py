@@ -155,8 +155,8 @@ def _ex_12_1(answer) -> Verdict:
 
 
 def _settles(beta: float, kind: str) -> bool:
-    from ...viz.explorer_partI import partI_simulate
-    r = partI_simulate(0.9, beta, 20.0, 35.0, _X0, 0.05, 1e-4, kind)
+    from ...partI import example_run
+    r = example_run(0.9, beta, 20.0, 35.0, _X0, 0.05, 1e-4, kind)
     return not math.isnan(r.settling_time(0.01 * abs(_X0[0])))
 
 
@@ -188,7 +188,7 @@ def _ex_12_3(answer) -> Verdict:
     "answer_12_4 = PartIExplorer(alpha=0.6).result.n_events"))
 def _ex_12_4(answer) -> Verdict:
     """Number of impulses of the explorer's exact simulation with alpha = 0.6 (other sliders at start)."""
-    from ...viz.explorer_partI import partI_simulate
-    ref = partI_simulate(0.6, 20.0, 20.0, 35.0, _X0, 0.05, 1e-4, "exact").n_events
+    from ...partI import example_run
+    ref = example_run(0.6, 20.0, 20.0, 35.0, _X0, 0.05, 1e-4, "exact").n_events
     return grade_int("12.4", answer, ref, "notebook 12: set the alpha slider and read the impulse count "
                      "in the info line")
