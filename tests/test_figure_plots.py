@@ -65,3 +65,49 @@ def test_multi_panel_figures_draw_into_given_axes_and_refuse_a_wrong_count():
     with pytest.raises(ParameterError, match="axes must be 2 axes for this figure, got 1"):
         new_figure(2, 1, ax=[axes[0]])
     plt.close(fig)
+
+
+def test_regimes_draws_one_phase_plane_per_run_with_its_jumps():
+    from workbook.viz.figs_partI import plot_regimes
+    runs = {f"beta = {b:g} 1/s": simulate_ideal(DampedMass(30.0), ImpulseLaw(0.75, b, v_stop=1e-6, x_deadband=1e-3),
+                                                [-0.3, 0.0], 2.0) for b in (8.0, 20.0)}
+    fig, axes = plt.subplots(1, 2)
+    plot = plot_regimes(runs, axes=axes)
+    assert plot.figure is fig and plot.axes == list(axes)
+    for ax, (name, res) in zip(axes, runs.items()):
+        assert ax.get_title() == f"{name}:\n{res.count('ii')} kicks (ii), {res.count('i')} jumps (i)"
+        assert ax.get_xlabel() == "position x (m)" and ax.get_ylabel() == "velocity ẋ (m/s)"
+        jumps = sum(len(c.get_segments()) for c in ax.collections)
+        assert jumps == len(res.events)                       # one vertical segment per impulse
+        assert {t.get_text() for t in ax.get_legend().get_texts()} <= {"jump of control (i)", "kick of control (ii)"}
+    assert runs["beta = 8 1/s"].count("i") == 0 < runs["beta = 20 1/s"].count("i")   # creeping vs crossing
+    plt.close(fig)
+
+
+def test_ideal_vs_sampled_titles_carry_the_measured_ratio_and_the_rate():
+    from workbook.viz.figs_partI import fig_ideal_vs_sampled
+    plot = fig_ideal_vs_sampled()
+    left, right = plot.axes
+    assert "grows by ρ = 2.4 per cycle" in left.get_title()    # the notebook's design: rho = 0.8 * 3
+    assert right.get_title().startswith("sampled law, 10 kHz:") and right.get_xlim() == (0.0, 0.1)
+    assert all(ax.get_xlabel() == "time t (s)" and ax.get_ylabel() == "position x (m)" for ax in plot.axes)
+    plt.close(plot.figure)
+
+
+def test_stiffness_models_draws_each_profile_on_each_model_on_a_log_scale():
+    import numpy as np
+    from workbook.partII.studies import StiffnessSweep
+    from workbook.viz.figs_partII import plot_stiffness_models
+    e = np.array([-0.1, 0.0, 0.1])
+    sweeps = {m: StiffnessSweep(e, {"nominal": np.array([1e-2, 0.0, 1e-2]), "robust": np.array([1e-3, 0.0, 1e-3])},
+                                {}, m) for m in ("exact", "slip+")}
+    plot = plot_stiffness_models(sweeps, floor=1e-9)
+    ax = plot.axes[0]
+    assert ax.get_yscale() == "log" and "(%)" in ax.get_xlabel() and "(rad)" in ax.get_ylabel()
+    labels = [line.get_label() for line in ax.lines]
+    assert labels == ["nominal, exact stick-slip plant", "nominal, linear slip+ model",
+                      "robust, exact stick-slip plant", "robust, linear slip+ model"]
+    assert [line.get_linestyle() for line in ax.lines] == ["-", "--", "-", "--"]
+    assert all(line.get_ydata()[1] == 1e-9 for line in ax.lines)        # a zero residual drawn at the floor
+    assert list(ax.lines[0].get_xdata()) == [-10.0, 0.0, 10.0]
+    plt.close(plot.figure)

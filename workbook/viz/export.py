@@ -35,7 +35,8 @@ FORMATS = ("png", "pdf", "svg")
 #: The notebook (file-name prefix) that shows each registered figure.
 FIGURE_NOTEBOOKS = {
     "partI_fig01": "01", "partI_fig02": "02", "partI_fig03": "02", "partI_fig04": "02",
-    "partI_fig05": "03", "partI_design_region": "03", "partI_threshold": "03", "partI_fig06": "04",
+    "partI_fig05": "03", "partI_design_region": "03", "partI_threshold": "03", "partI_regimes": "03",
+    "partI_ideal_vs_sampled": "03", "partI_fig06": "04",
     "partI_fig09_virtual": "05", "partI_fig10_11_virtual": "05", "partI_pulse_width": "06",
     "partI_sampling_rate": "06", "partI_noise_detector": "06", "partI_fig08_virtual": "07",
     "partII_friction_law": "08", "partII_stickslip": "08", "partII_pwc": "08",

@@ -1,11 +1,15 @@
-"""Figures of Part I (Ruderman & Iwasaki 2014): phase planes, design region, Fig. 6.
+"""Figures of Part I (Ruderman & Iwasaki 2014): phase planes, design region, Fig. 6, the regimes of control (ii).
 
 The plotting helpers (``plot_*``, defined in :mod:`workbook.viz.plots_partI`
 and re-exported here) take result objects of :mod:`workbook.partI` and
 :mod:`workbook.core.sampled` and an optional ``ax``; they return the Figure.
 The ``fig0X`` functions registered for export build their data with the
 defaults documented in their docstrings (the numerical example of ``data/``)
-and accept ``ax`` (``axes`` for Fig. 6) as well.
+and accept ``ax`` (``axes`` for Fig. 6) as well. Notebook 03's two-panel
+figures (:func:`plot_regimes`: creeping against one-kick crossing;
+:func:`plot_ideal_vs_sampled`: a design outside the region, ideal against
+sampled law) take the notebook's runs; their registered ``fig_*`` functions
+simulate them with the notebook's settings.
 """
 from __future__ import annotations
 
@@ -13,7 +17,8 @@ import numpy as np
 
 from ..core.errors import ParameterError
 from ..core.sampled import simulate_sampled
-from ..partI import DampedMass, ImpulseLaw, SampledImpulseController, numerical_example, simulate_ideal
+from ..partI import (DampedMass, ImpulseLaw, SampledImpulseController, numerical_example, random_damping,
+                     simulate_ideal, stop_ratios)
 from .plots_partI import (plot_design_region, plot_free_motion, plot_impulses, plot_jump_map,
                           plot_phase, plot_time_response)
 from .registry import register
@@ -22,7 +27,8 @@ from .style import COLORS, figure_function, new_figure
 __all__ = [
     "plot_phase", "plot_time_response", "plot_impulses", "plot_free_motion",
     "plot_design_region", "plot_jump_map", "fig01", "fig02", "fig03", "fig04", "fig05",
-    "fig06", "design_region", "threshold_effect",
+    "fig06", "design_region", "threshold_effect", "plot_regimes", "fig_regimes", "plot_ideal_vs_sampled",
+    "fig_ideal_vs_sampled",
 ]
 
 # --------------------------------------------------------------------------
@@ -337,3 +343,165 @@ def threshold_effect(v_stops=(0.5, 0.1, 0.02, 0.005), alpha: float = 0.6, D: flo
     ax.set_title(f"ideal law, α = {alpha}, β = 20 1/s, D = {D:g} 1/s: stop threshold")
     ax.legend(fontsize=7)
     return fig
+
+
+# --------------------------------------------------------------------------
+# Notebook 03: the two regimes of control (ii), ideal against sampled law
+# --------------------------------------------------------------------------
+
+_JUMPS = {"i": (COLORS["impulse_i"], "jump of control (i)"), "ii": (COLORS["impulse_ii"], "kick of control (ii)")}
+
+
+@figure_function
+def plot_regimes(runs, axes=None):
+    """Phase planes side by side, every impulse drawn as a vertical jump (notebook 03).
+
+    Parameters
+    ----------
+    runs : dict
+        ``{title: result}``: one panel each, the title completed with the
+        counts of kicks (ii) and jumps (i); results of two states
+        ``(x (m), v (m/s))`` whose events have ``kind``, ``x``,
+        ``v_before`` and ``v_after``.
+    axes : sequence of Axes, optional
+        One per run (default: a new figure, one row).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+    """
+    fig, axes = new_figure(1, len(runs), figsize=(5.0 * len(runs), 3.8), ax=axes, squeeze=False)
+    for ax, (name, res) in zip(np.ravel(axes), runs.items()):
+        plot_phase(res, ax=ax, mark_impulses=False, lw=1)
+        for kind, (color, label) in _JUMPS.items():
+            ev = [e for e in res.events if e.kind == kind]
+            if ev:
+                ax.vlines([e.x for e in ev], [e.v_before for e in ev], [e.v_after for e in ev],
+                          color=color, lw=1.5, label=label)
+        ax.set_title(f"{name}:\n{res.count('ii')} kicks (ii), {res.count('i')} jumps (i)")
+        if res.events:
+            ax.legend(loc="upper right")
+    return fig
+
+
+@register("partI_regimes", "Our addition: creeping (beta < D_min/2) and one-kick crossing (beta > D_max/2), "
+          "random D(t) in [20, 35] 1/s")
+@figure_function
+def fig_regimes(D_min: float = 20.0, D_max: float = 35.0, betas=(8.0, 20.0), seed: int = 0, axes=None):
+    """The two regimes of the kick (ii) for a damping jumping at random in ``[D_min, D_max]`` every 5 ms.
+
+    Each run: ``alpha = 0.75``, stop threshold 1e-6 m/s, dead band 1 mm,
+    20 s from rest at ``x = -0.3`` m, :func:`~workbook.partI.random_damping`
+    with ``seed`` (the same profile for every ``beta``).
+
+    Parameters
+    ----------
+    D_min, D_max : float
+        Damping bounds (1/s), ``0 < D_min < D_max``.
+    betas : sequence of float
+        Gains of control (ii) (1/s), one panel each.
+    seed : int
+        Seed of the damping profile.
+    axes : sequence of Axes, optional
+        One per ``beta`` (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        See :func:`plot_regimes`.
+    """
+    runs = {_regime(beta, D_min, D_max): simulate_ideal(random_damping(seed, D_min, D_max, t_end=20.0),
+                                                        ImpulseLaw(0.75, beta, v_stop=1e-6, x_deadband=1e-3),
+                                                        (-0.3, 0.0), 20.0)
+            for beta in betas}
+    return plot_regimes(runs, axes=axes)
+
+
+def _regime(beta: float, D_min: float, D_max: float) -> str:
+    """Panel title of :func:`fig_regimes`: what ``beta`` (1/s) buys for ``D`` in ``[D_min, D_max]``."""
+    if beta < D_min / 2:
+        return f"creeping, beta = {beta:g} 1/s < D_min/2"
+    if beta > D_max / 2:
+        return f"one-kick crossing, beta = {beta:g} 1/s > D_max/2"
+    return f"creeping or crossing, beta = {beta:g} 1/s in [D_min/2, D_max/2]"
+
+
+@figure_function
+def plot_ideal_vs_sampled(ideal, sampled, t_ideal: float = 3.0, t_sampled: float = 0.1, axes=None):
+    """Position against time of the ideal law (left) and of the sampled law (right), the same design.
+
+    The left title gives the measured cycle ratio (the geometric mean of
+    :func:`~workbook.partI.stop_ratios`), the right one the sampling rate
+    and the final ``|x|`` of the run (which may go on past ``t_sampled``).
+
+    Parameters
+    ----------
+    ideal : HybridResult
+        The ideal law (:func:`~workbook.partI.simulate_ideal`).
+    sampled : SampledResult
+        The sampled law (:func:`~workbook.core.simulate_sampled`; ``dt`` in s).
+    t_ideal, t_sampled : float
+        Time shown of each run (s), > 0.
+    axes : sequence of two Axes, optional
+        Ideal and sampled panels (default: a new figure, one row).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+    """
+    fig, axes = new_figure(1, 2, figsize=(10, 3.6), ax=axes)
+    t, x = ideal.dense(4000, t_end=t_ideal)
+    axes[0].plot(t, x[0], color=COLORS["main"])
+    ratios = stop_ratios(ideal)
+    title = "ideal law"
+    if ratios:
+        rho = float(np.exp(np.mean(np.log(ratios))))
+        title += f":\n|x*| {'grows' if rho > 1 else 'shrinks'} by ρ = {rho:.2g} per cycle"
+    axes[0].set_title(title)
+    axes[1].plot(sampled.t, sampled.x[0], color=COLORS["main"])
+    axes[1].set_xlim(0, t_sampled)
+    axes[1].set_title(f"sampled law, {1e-3 / sampled.dt:g} kHz:\n"
+                      f"|x| = {abs(sampled.x[0, -1]):.0e} m at t = {sampled.t[-1]:.3g} s")
+    for ax in axes:
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_xlabel("time t (s)")
+        ax.set_ylabel("position x (m)")
+    return fig
+
+
+@register("partI_ideal_vs_sampled", "Our addition: beyond the design region (rho = 2.4) the ideal law diverges, "
+          "the 10 kHz sampled law converges")
+@figure_function
+def fig_ideal_vs_sampled(alpha: float = 0.9, beta: float = 20.0, D: float = 10.0, rate: float = 1e4, axes=None):
+    """A design above the upper bound of the region: ideal law against the sampled law, constant ``D``.
+
+    Both from rest at ``x = -0.3`` m. Ideal: stop threshold 1e-6 m/s, dead
+    band 0.1 mm, at most 12 impulses, 20 s. Sampled: stop threshold and
+    velocity dead band 1e-3 m/s, dead band 0.1 mm, 1 s.
+
+    Parameters
+    ----------
+    alpha : float
+        Weight factor of control (i) (-), in (0.5, 1).
+    beta : float
+        Gain of control (ii) (1/s), > 0.
+    D : float
+        Constant damping (1/s), > 0.
+    rate : float
+        Sampling rate of the sampled law (Hz), > 0.
+    axes : sequence of two Axes, optional
+        As in :func:`plot_ideal_vs_sampled`.
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+    """
+    ideal = simulate_ideal(DampedMass(D), ImpulseLaw(alpha, beta, v_stop=1e-6, x_deadband=1e-4, max_impulses=12),
+                           (-0.3, 0.0), 20.0)
+    law = ImpulseLaw(alpha, beta, v_stop=1e-3, x_deadband=1e-4, v_deadband=1e-3)
+    sampled = simulate_sampled(DampedMass(D), SampledImpulseController(law, 1 / rate), (-0.3, 0.0), 1.0, 1 / rate)
+    return plot_ideal_vs_sampled(ideal, sampled, axes=axes)

@@ -15,7 +15,7 @@ from .registry import register
 from .style import COLORS, figure_function, new_figure
 
 __all__ = ["plot_friction_law", "plot_stickslip", "plot_profile", "plot_profiles", "plot_verification",
-           "plot_stiffness_sweep", "plot_pwc", "plot_table_I_sweep", "fig02a", "fig02b"]
+           "plot_stiffness_models", "plot_pwc", "plot_table_I_sweep", "fig02a", "fig02b"]
 
 
 @figure_function
@@ -185,14 +185,25 @@ def plot_verification(ver, axes=None, title="LP profile on the exact stick-slip 
     return fig
 
 
+_MODELS = {"exact": ("exact stick-slip plant", "o-"), "slip+": ("linear slip+ model", "--")}
+
+
 @figure_function
-def plot_stiffness_sweep(sweep, ax=None):
-    """Residual vibration vs stiffness error for each profile of a :class:`~workbook.partII.StiffnessSweep`.
+def plot_stiffness_models(sweeps, floor: float = 1e-9, ax=None):
+    """Residual vibration vs stiffness error on a log scale: each profile on each model (notebook 11).
+
+    One colour per profile; the exact stick-slip plant as dots and lines,
+    the linear slip+ model dashed.
 
     Parameters
     ----------
-    sweep : StiffnessSweep
-        Relative errors (drawn in %) and residual amplitudes (rad) per profile.
+    sweeps : dict or sequence of StiffnessSweep
+        :func:`~workbook.partII.stiffness_sweep` results of the same
+        profiles, one per ``model`` (``"exact"``, ``"slip+"``; a dict's keys
+        are not used).
+    floor : float
+        Smallest residual drawn (rad), > 0: a residual of zero (the robust
+        profile at ``e = 0`` in the linear model) is drawn at ``floor``.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (default: a new figure).
 
@@ -201,13 +212,17 @@ def plot_stiffness_sweep(sweep, ax=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    fig, ax = new_figure(ax=ax)
+    fig, ax = new_figure(ax=ax, figsize=(7, 4))
+    sweeps = list(sweeps.values()) if isinstance(sweeps, dict) else list(sweeps)
     colors = [COLORS["main"], COLORS["second"], COLORS["third"]]
-    for i, (name, r) in enumerate(sweep.residual.items()):
-        ax.plot(sweep.rel_errors * 100, r, marker=".", color=colors[i % 3], label=name)
-    ax.set_xlabel("stiffness error (k_true - k) / k (%)")
-    ax.set_ylabel("residual vibration amplitude at t_f (rad)")
-    ax.set_title(f"Robustness to k ({sweep.model} model, virtual plant)")
+    for i, name in enumerate(sweeps[0].residual):
+        for sw in sweeps:
+            label, fmt = _MODELS[sw.model]
+            ax.semilogy(sw.rel_errors * 100, np.maximum(sw.residual[name], floor), fmt, color=colors[i % 3],
+                        label=f"{name}, {label}")
+    ax.set_xlabel("stiffness error e = (k_true - k) / k (%)")
+    ax.set_ylabel("residual vibration at t_f (rad)")
+    ax.set_title("Residual vibration vs stiffness error (virtual model)")
     ax.legend()
     return fig
 
@@ -358,7 +373,8 @@ def _default_verification(decimation: int):
 def _default_stiffness_sweep():
     from ..partII import load_two_mass, stiffness_sweep
     u = {d: _default_min_time(d).u for d in ("nominal", "robust")}
-    return plot_stiffness_sweep(stiffness_sweep(load_two_mass(), u, 1e-3, np.linspace(-0.3, 0.3, 13)))
+    e = np.unique(np.r_[np.linspace(-0.3, 0.3, 13), [-0.01, -0.003, -0.001, 0.001, 0.003, 0.01]])
+    return plot_stiffness_models({m: stiffness_sweep(load_two_mass(), u, 1e-3, e, model=m) for m in ("exact", "slip+")})
 
 
 def _default_pwc():
@@ -388,7 +404,8 @@ for _key, _caption, _fn in (
          lambda: _default_verification(1)),
         ("partII_verification_5ms", f"The 1 ms LP profile exported at 5 ms, on the exact plant ({_VM})",
          lambda: _default_verification(5)),
-        ("partII_stiffness_sweep", f"Residual vibration vs stiffness error, nominal and robust LP ({_VM})",
+        ("partII_stiffness_sweep", "Residual vibration vs stiffness error, nominal and robust LP, "
+         f"exact plant and linear model ({_VM})",
          _default_stiffness_sweep),
         ("partII_tableI_sweep", "Our addition: minimum time per reading of Table I vs the paper's 0.572 s",
          _default_table_sweep)):
