@@ -1,62 +1,34 @@
 """Every registered exercise, through the one front end ``workbook.teaching.exercises.check``.
 
-For each exercise: its model solution (executed in a namespace holding only
-its notebook's imports) is graded *correct*; ``None`` is *not attempted*; an
-answer of the wrong type is *wrong* without raising; a perturbed answer is
-rejected and its hint does not hold the reference value. The checkers of
-notebooks 06, 07, 14-16 also reject a typical wrong answer each (wrong sign,
-forgotten factor, parameter outside its range, wrong unit). The committed
-notebooks keep every answer ``None`` in exactly one answer cell.
+The properties every checker shares are tested here, and only here (the files
+of the Parts test what is particular to their checkers). For each exercise:
+its model solution (executed in a namespace holding only its notebook's
+imports, once per test process: :func:`exercise_support.model_answer`) is
+graded *correct*; ``None`` is *not attempted* (at once, nothing computed, for
+the exercises registered with an ``unattempted`` message); junk answers (a
+string, an object, NaN, a list, a dict) are *wrong* without raising; a
+perturbed answer is rejected and its hint does not hold the reference value.
+The checkers of notebooks 06, 07, 14-16 also reject a typical wrong answer each
+(wrong sign, forgotten factor, parameter outside its range, wrong unit). The
+committed notebooks keep every answer ``None`` in exactly one answer cell.
 """
 from __future__ import annotations
 
-import ast
 import math
 import re
-from functools import lru_cache
-from pathlib import Path
+import time
 
 import nbformat
 import numpy as np
 import pytest
 
+from exercise_support import IDS, NOTEBOOKS, REGISTRY, model_answer
 from workbook.core.errors import ParameterError
-from workbook.teaching.exercises import check, known_exercises, load_checkers
+from workbook.teaching.exercises import check, known_exercises
 from workbook.teaching.exercises.grading import Verdict
 
-NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
-REGISTRY = load_checkers()
-IDS = sorted(REGISTRY, key=lambda i: tuple(int(x) for x in i.split(".")))
-
-
-@lru_cache(maxsize=None)
-def notebook_imports(stem: str) -> tuple[str, ...]:
-    """The import statements of a notebook's code cells (magics dropped)."""
-    nb = nbformat.read(NOTEBOOKS / f"{stem}.ipynb", as_version=4)
-    out = []
-    for cell in nb.cells:
-        if cell.cell_type != "code":
-            continue
-        src = "\n".join(l for l in cell.source.splitlines() if not l.lstrip().startswith(("%", "!")))
-        try:
-            tree = ast.parse(src)
-        except SyntaxError:
-            continue
-        out += [ast.unparse(n) for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
-    return tuple(out)
-
-
-@lru_cache(maxsize=None)
-def model_answer(exercise_id: str):
-    ex = REGISTRY[exercise_id]
-    ns: dict = {}
-    exec("\n".join(notebook_imports(ex.notebook)), ns)
-    try:
-        exec(ex.solution, ns)
-    except NameError as exc:
-        pytest.fail(f"the model solution of {exercise_id} uses {exc.name!r}, which notebook {ex.notebook} does "
-                    f"not import: make the solution self-contained")
-    return ns[ex.variable]
+#: Answers of no exercise's type: each checker grades them *wrong* and never raises.
+JUNK = ("not a number", object(), math.nan, [1.0, 2.0], {"x": 1})
 
 
 def _numbers(x):
@@ -85,6 +57,13 @@ def _perturbed(ref):
 
 @pytest.mark.parametrize("exercise_id", IDS)
 def test_model_solution_is_correct_and_none_is_not_attempted(exercise_id, capsys):
+    checker = REGISTRY[exercise_id].checker
+    t0 = time.perf_counter()
+    none = checker(None)
+    elapsed = time.perf_counter() - t0
+    assert isinstance(none, Verdict) and none.status == "not attempted", str(none)
+    if hasattr(checker, "__wrapped__"):      # registered with an ``unattempted`` message: the checker is not called
+        assert elapsed < 0.05, f"{exercise_id}: None took {elapsed:.3f} s (the reference was computed)"
     v = check(exercise_id, model_answer(exercise_id))
     assert isinstance(v, Verdict) and v.status == "correct", str(v)
     assert check(exercise_id, None).status == "not attempted"
@@ -92,9 +71,10 @@ def test_model_solution_is_correct_and_none_is_not_attempted(exercise_id, capsys
 
 
 @pytest.mark.parametrize("exercise_id", IDS)
-def test_wrong_type_is_wrong_without_raising(exercise_id):
-    for answer in ("not a number", object()):
-        assert REGISTRY[exercise_id].checker(answer).status == "wrong"
+def test_junk_is_wrong_without_raising(exercise_id):
+    for answer in JUNK:
+        v = REGISTRY[exercise_id].checker(answer)          # not through check(): that would hide an exception
+        assert isinstance(v, Verdict) and v.status == "wrong", (exercise_id, answer, str(v))
 
 
 @pytest.mark.parametrize("exercise_id", IDS)
@@ -116,7 +96,7 @@ def test_perturbed_answer_rejected_and_hint_hides_the_reference(exercise_id):
 def _typical(exercise_id):
     """A typical wrong answer of the exercises of notebooks 06, 07, 14-16 (computed from the reference)."""
     import workbook.partII as p2
-    from workbook.partII.formulation import rigid_bound
+    from workbook.partII import rigid_body_min_time as rigid_bound
     ref = model_answer(exercise_id)
     p = p2.load_two_mass()
     return {

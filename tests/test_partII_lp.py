@@ -237,6 +237,75 @@ def test_cli_rejects_coarse_T_not_above_T(tmp_path, capsys):
     assert "--coarse-T" in capsys.readouterr().err
 
 
+# -- validated once: the LP's arguments are checked at the edge, by its LPSpec ---------------
+
+class _Checks:
+    """Calls of the validate functions (check_positive, check_int, check_range), counted by the name checked."""
+
+    def __init__(self, monkeypatch):
+        import collections
+        import sys
+        import workbook.core.validate as V
+        self.counts, self.paused = collections.Counter(), 0
+        for fname in ("check_positive", "check_int", "check_range"):
+            real = getattr(V, fname)
+
+            def counting(value, name, *args, _real=real, **kw):
+                if not self.paused:
+                    self.counts[name] += 1
+                return _real(value, name, *args, **kw)
+            for mod in list(sys.modules.values()):     # each module holds its own reference (from ... import)
+                if getattr(mod, "__name__", "").startswith("workbook") and getattr(mod, fname, None) is real:
+                    monkeypatch.setattr(mod, fname, counting)
+
+    def outside(self, func):
+        """``func`` with its own checks not counted (another edge: the parameter file, the CSV)."""
+        def run(*args, **kw):
+            self.paused += 1
+            try:
+                return func(*args, **kw)
+            finally:
+                self.paused -= 1
+        return run
+
+
+def test_lp_run_checks_T_and_fc_at_most_once(tmp_path, monkeypatch):
+    """One `lp --design robust --T 0.001` run: T and fc are checked at most once by the LP.
+
+    Before the LPSpec the LP part checked T 3 times (min_time, design_model, discretize) and fc
+    twice (the plant, the rigid-body bound). Loading the parameter file and writing the CSV are
+    edges of their own (the file's fields; the CSV's held time M T) and are not counted here.
+    """
+    import workbook.partII as p2
+    from workbook.teaching.cli import main
+    checks = _Checks(monkeypatch)
+    monkeypatch.setattr(p2, "load_two_mass", checks.outside(p2.load_two_mass))
+    monkeypatch.setattr(p2, "write_profile_csv", checks.outside(p2.write_profile_csv))
+    assert main(["lp", "--design", "robust", "--T", "0.001", "--out", str(tmp_path / "x.csv")]) == 0
+    assert checks.counts["T"] == 1 and checks.counts["fc"] <= 1, checks.counts
+
+
+@pytest.mark.parametrize("call", [
+    lambda p: min_time(p, design="robust", T=2.5e-3, solvers=FAST_SOLVERS),
+    lambda p: min_time(p, T=1e-3, coarse_T=5e-3, solvers=FAST_SOLVERS, braking=True),
+    lambda p: solve_profile(p, 40, T=2.5e-3, form="lifted", solvers=FAST_SOLVERS),
+])
+def test_public_lp_entry_points_check_T_and_fc_at_most_once(small, monkeypatch, call):
+    checks = _Checks(monkeypatch)
+    call(small)
+    assert checks.counts["T"] == 1 and checks.counts["fc"] <= 1, checks.counts
+    assert checks.counts["coarse_T"] <= 1 and checks.counts["N"] <= 1 and checks.counts["eps_velocity"] == 0
+
+
+def test_solve_lp_checks_nothing(small, monkeypatch):
+    """The inner solve takes a spec (checked when made) and re-checks none of its fields."""
+    from workbook.partII.solvers import LPSpec, solve_lp
+    spec = LPSpec(small, design="robust", solvers=FAST_SOLVERS, eps_velocity=small.eps_velocity)
+    checks = _Checks(monkeypatch)
+    r = solve_lp(spec, 40)
+    assert r.decided and not checks.counts, checks.counts
+
+
 # -- budgets: nothing hangs ---------------------------------------------------------------
 
 def test_tiny_budget_stops_with_the_named_limit(small):
@@ -279,12 +348,14 @@ def test_size_estimate_matches_the_built_lp(small):
     import cvxpy as cp
     from workbook.partII.formulation import build_problem
     from workbook.partII.lpsize import problem_size
+    from workbook.partII.solvers import LPSpec
     for design, form, N, block in (("nominal", "sparse", 57, 10), ("robust", "sparse", 40, 1),
                                    ("nominal", "lifted", 50, 1)):
-        m = design_model(small, design=design)
-        prob, _, _ = build_problem(m, N, form, small.eps_velocity, 0.0, block)
+        spec = LPSpec(small, design=design, form=form, block=block)
+        prob, _, _ = build_problem(spec, N)
         A = prob.get_problem_data(cp.CLARABEL)[0]["A"]
-        est = problem_size(len(m.Bd), N, form, block)
+        est = spec.size(N)
+        assert est == problem_size(len(spec.model.Bd), N, form, block)
         assert est.variables == sum(v.size for v in prob.variables())
         assert A.nnz <= est.nonzeros <= 1.25 * A.nnz                    # dense blocks counted in full
         assert abs(est.constraints - A.shape[0]) <= 0.05 * A.shape[0]

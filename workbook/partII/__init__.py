@@ -14,7 +14,7 @@ R. Kased and T. Singh (University at Buffalo). Modules, one concept each:
 - :mod:`~workbook.partII.model`        ZOH design model, eqs. (3), (5)
 - :mod:`~workbook.partII.formulation`  the lifted form (4)-(7) and the sparse form
 - :mod:`~workbook.partII.lpsize`       the size of an LP before it is built (a budget)
-- :mod:`~workbook.partII.solvers`      one LP, decided by its final-state miss
+- :mod:`~workbook.partII.solvers`      the validated LP specification (LPSpec) and one LP, decided by its final-state miss
 - :mod:`~workbook.partII.search`       minimum time on N (Sec. II-A)
 - :mod:`~workbook.partII.verify`       a profile on the exact plant
 - :mod:`~workbook.partII.export`       decimation and CSV for a real-time loop
@@ -38,8 +38,8 @@ from .plant import TwoMassFriction
 from .reference import residual_vibration, simulate_timestepping
 from .search import MinTimeResult, min_time
 from .sensitivity import AugmentedModel, augmented_model, fc_sensitivity, sensitivity_matrices_paper
-from .solvers import (DEFAULT_SOLVERS, FAST_SOLVERS, MISS_FEASIBLE, MISS_INFEASIBLE, STATUSES, LPResult,
-                      installed_lp_solvers, solve_profile)
+from .solvers import (DEFAULT_SOLVERS, FAST_SOLVERS, MISS_FEASIBLE, MISS_INFEASIBLE, STATUSES, LPResult, LPSpec,
+                      installed_lp_solvers, solve_lp, solve_profile)
 from .stickslip import Event, StickSlipResult, simulate_stickslip
 from .studies import (StiffnessSweep, TableSweepRow, final_state_k_derivative, stiffness_sweep,
                       table_I_readings, table_I_sweep)
@@ -53,7 +53,8 @@ __all__ = ["decimate", "read_profile_csv", "write_profile_csv", "SPARSE_BLOCK", 
            "load_two_mass", "TwoMassFriction", "residual_vibration", "simulate_timestepping",
            "MinTimeResult", "min_time", "AugmentedModel", "augmented_model", "fc_sensitivity",
            "sensitivity_matrices_paper", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE",
-           "MISS_INFEASIBLE", "STATUSES", "LPResult", "installed_lp_solvers", "solve_profile", "Event",
+           "MISS_INFEASIBLE", "STATUSES", "LPResult", "LPSpec", "solve_lp", "installed_lp_solvers", "solve_profile",
+           "Event",
            "StickSlipResult", "simulate_stickslip", "StiffnessSweep", "TableSweepRow",
            "final_state_k_derivative", "stiffness_sweep", "table_I_readings", "table_I_sweep",
            "Verification", "pulse_summary", "verify_profile"]

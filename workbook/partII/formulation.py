@@ -1,19 +1,16 @@
 """LP formulations of Part II: the paper's lifted block form (4)-(7) and the sparse form."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..core.validate import check_int, check_positive
-from .friction import RigidBound, rigid_body_min_time
 from .lpsize import SPARSE_BLOCK
 from .model import DesignModel, predict_states
-from ..core.errors import ParameterError
 
 __all__ = ["SPARSE_BLOCK", "LiftedLP", "lifted_lp", "sparse_blocks",
-           "state_scales", "build_problem", "input_floor", "rigid_bound"]
+           "state_scales", "build_problem", "input_floor"]
 
 
 @dataclass(frozen=True)
@@ -71,8 +68,13 @@ def lifted_lp(model: DesignModel, N: int, eps_velocity: float | None = None,
     LiftedLP
     """
     N = check_int(N, "N", 2)
+    eps = model.params.eps_velocity if eps_velocity is None else check_positive(eps_velocity, "eps_velocity", True)
+    return _lifted(model, N, eps, eps_torque, braking)
+
+
+def _lifted(model: DesignModel, N: int, eps: float, eps_torque: float, braking: bool) -> LiftedLP:
+    """:func:`lifted_lp` for checked values (``N >= 2``, ``eps >= 0``): the LP build re-checks nothing."""
     p = model.params
-    eps = p.eps_velocity if eps_velocity is None else check_positive(eps_velocity, "eps_velocity", True)
     Ad, Bd, fc = model.Ad, model.Bd, p.fc
     n = len(Bd)
     # powers A^j B, j = 0..N-1 (columns), and A^j x(1)
@@ -117,40 +119,6 @@ def input_floor(Umax: float, braking: bool = False) -> float:
         ``u_min`` (N m).
     """
     return -float(Umax) if braking else 0.0
-
-
-def rigid_bound(J: float, Umax: float, fc: float, x_f: float, braking: bool = False) -> RigidBound:
-    """Rigid-body lower bound on the LP's minimum time, with or without braking.
-
-    While mass 1 slips forwards, ``J theta_c'' = u - fc`` (sum of the rows of
-    eq. (1)). Rest to rest over ``x_f``: accelerate at ``a = (Umax - fc)/J``,
-    decelerate at ``d = fc/J`` (eq. (8): coast) or ``(Umax + fc)/J``
-    (braking); ``t_min = sqrt(2 x_f (a + d) / (a d))``.
-
-    Parameters
-    ----------
-    J : float
-        Total inertia ``J1 + J2`` (kg m^2).
-    Umax : float
-        Input bound (N m), > ``fc``.
-    fc : float
-        Coulomb friction (N m).
-    x_f : float
-        Distance (rad).
-    braking : bool
-        Decelerate with ``u = -Umax`` instead of ``u = 0``.
-
-    Returns
-    -------
-    RigidBound
-        Minimum time, full-torque duration (s) and peak velocity (rad/s).
-    """
-    rb = rigid_body_min_time(J, Umax, fc, x_f)                   # validates the arguments
-    if not braking:
-        return rb
-    a, d = (Umax - fc) / J, (Umax + fc) / J
-    t1 = math.sqrt(2 * x_f / (a * (1 + a / d)))                  # x_f = v^2/(2a) + v^2/(2d), v = a t1
-    return RigidBound(t_min=t1 + a * t1 / d, t_accel=t1, v_peak=a * t1)
 
 
 def state_scales(model: DesignModel, N: int) -> np.ndarray:
@@ -255,24 +223,19 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: fl
     return Dm, cat(d), Vm, (cat(w) if w else np.zeros(0)), nb
 
 
-def build_problem(model: DesignModel, N: int, form: str, eps: float, eps_torque: float, block: int = 1,
-                  braking: bool = False):
-    """The scaled LP: minimise the final-state miss ``m`` subject to (5) or (4), (7), (8).
+def build_problem(spec, N: int):
+    """The scaled LP of one specification: minimise the final-state miss ``m`` subject to (5) or (4), (7), (8).
 
     Parameters
     ----------
-    model : DesignModel
+    spec : LPSpec
+        The LP family (:class:`~workbook.partII.solvers.LPSpec`, validated when
+        made): design model, form, block, ``eps_velocity`` (numerical zero of
+        eq. (7), rad/s), ``eps_torque`` (margin of the first input above
+        stiction, N m) and ``braking`` (bounds ``-Umax <= u <= Umax`` instead
+        of eq. (8)'s ``0 <= u <= Umax``).
     N : int
-        Number of input samples.
-    form : {"sparse", "lifted"}
-    eps : float
-        Numerical zero of eq. (7) (rad/s).
-    eps_torque : float
-        Margin of the first input above stiction (N m).
-    block : int
-        Samples per block of the sparse form.
-    braking : bool
-        Bounds ``-Umax <= u <= Umax`` instead of eq. (8)'s ``0 <= u <= Umax``.
+        Number of input samples, >= 2 (not re-checked).
 
     Returns
     -------
@@ -280,6 +243,7 @@ def build_problem(model: DesignModel, N: int, form: str, eps: float, eps_torque:
         ``(problem, v, m)``: the cvxpy problem, the scaled inputs (``u = Umax v``) and the miss.
     """
     import cvxpy as cp
+    model, eps, eps_torque, braking = spec.model, spec.eps_velocity, spec.eps_torque, spec.braking
     p = model.params
     Umax = p.Umax
     v = cp.Variable(N, name="u_over_Umax")                       # u = Umax v
@@ -287,14 +251,14 @@ def build_problem(model: DesignModel, N: int, form: str, eps: float, eps_torque:
     cons = [v <= 1]                                              # eq. (8), upper bound
     S = state_scales(model, N)
     c = model.i_vel
-    if form == "lifted":
-        L = lifted_lp(model, N, eps, eps_torque, braking)
+    if spec.form == "lifted":
+        L = _lifted(model, N, eps, eps_torque, braking)
         cons += [v >= L.u_min / Umax, cp.abs((L.G * Umax / S[:, None]) @ v - L.r / S) <= m]   # (8), (6) + m
         rs = np.full(N, S[c])
         rs[0] = Umax
         cons.append((L.V * Umax / rs[:, None]) @ v <= L.h / rs)  # eq. (7), rows scaled
-    elif form == "sparse":
-        D, d, V, w, nb = sparse_blocks(model, N, block, S, eps)
+    else:                                                        # the sparse form
+        D, d, V, w, nb = sparse_blocks(model, N, spec.block, S, eps)
         n = len(model.Bd)
         X = cp.Variable(n * (nb + 1), name="x_scaled")            # x = S * X at block boundaries
         z = cp.hstack([X, v])
@@ -304,7 +268,5 @@ def build_problem(model: DesignModel, N: int, form: str, eps: float, eps_torque:
                  v[0] >= (p.fs + eps_torque) / Umax]             # eq. (7), row 1
         if V is not None:
             cons.append(V @ z >= w)                              # eq. (7), rows 2..N
-    else:
-        raise ParameterError(f"form must be 'sparse' or 'lifted', got {form!r}")
     return cp.Problem(cp.Minimize(m), cons), v, m
 

@@ -39,7 +39,7 @@ from ..core.errors import ParameterError
 from ..core.validate import check_positive, finite_result
 
 __all__ = ["SLIP_POS", "SLIP_NEG", "STICK", "MODE_NAMES", "FrictionLaw", "rigid_pulse_displacement",
-           "pwc_pulse_width", "papwc_pulse", "RigidBound", "rigid_body_min_time"]
+           "pwc_pulse_width", "papwc_pulse", "RigidBound", "rigid_body_min_time", "bang_bound"]
 
 #: The modes of mass 1: ``omega1 > 0``, friction ``+fc``; ``omega1 < 0``, friction ``-fc``;
 #: ``omega1 = 0``, held by stiction. (``STICK = 0``, so ``mode * fc`` is the sliding torque of every mode.)
@@ -316,15 +316,17 @@ class RigidBound:
     v_peak: float
 
 @finite_result
-def rigid_body_min_time(J: float, Umax: float, fc: float, x_f: float) -> RigidBound:
-    """Lower bound on the LP's minimum time: bang-bang of the lumped rigid body.
+def rigid_body_min_time(J: float, Umax: float, fc: float, x_f: float, braking: bool = False) -> RigidBound:
+    """Lower bound on the LP's minimum time: bang-bang of the lumped rigid body, with or without braking.
 
     Summing both rows of eq. (1) gives ``J theta_c'' = u - f`` for the centre of
     inertia ``theta_c``. With positive velocity (the LP's assumption) ``f = fc``
-    and ``0 <= u <= Umax``, so ``theta_c`` is a double integrator with
+    and ``0 <= u <= Umax`` (eq. (8)), so ``theta_c`` is a double integrator with
     acceleration in ``[-fc/J, (Umax - fc)/J]``; its rest-to-rest minimum time
     (accelerate at full torque, then coast on friction) bounds every feasible
-    LP profile from below.
+    LP profile from below. With braking (``-Umax <= u <= Umax``) the
+    deceleration is ``(Umax + fc)/J``. The one rigid-body bound of the package
+    (the formula is :func:`bang_bound`).
 
     Parameters
     ----------
@@ -336,6 +338,8 @@ def rigid_body_min_time(J: float, Umax: float, fc: float, x_f: float) -> RigidBo
         Coulomb friction (N m), > 0.
     x_f : float
         Rest-to-rest distance (rad), > 0.
+    braking : bool
+        Decelerate with ``u = -Umax`` instead of coasting with ``u = 0``.
 
     Returns
     -------
@@ -353,7 +357,37 @@ def rigid_body_min_time(J: float, Umax: float, fc: float, x_f: float) -> RigidBo
     x_f = check_positive(x_f, "x_f")
     if Umax <= fc:
         raise ParameterError(f"Umax must be > fc = {fc} N m (else nothing moves), got {Umax}")
-    a, d = (Umax - fc) / J, fc / J
-    t1 = math.sqrt(2 * x_f / (a * (1 + a / d)))
+    return bang_bound(J, Umax, fc, x_f, bool(braking))
+
+
+def bang_bound(J: float, Umax: float, fc: float, x_f: float, braking: bool) -> RigidBound:
+    """The bang-coast (or bang-brake) formula of :func:`rigid_body_min_time` for values known to be valid.
+
+    ``J, Umax, fc, x_f > 0`` and ``Umax > fc``, as a validated parameter set
+    guarantees (an LP specification calls it without checking again).
+    Accelerate at ``a = (Umax - fc)/J``, decelerate at ``d = fc/J`` (coast) or
+    ``(Umax + fc)/J`` (brake): ``x_f = v^2/(2a) + v^2/(2d)``.
+
+    Parameters
+    ----------
+    J : float
+        Total inertia ``J1 + J2`` (kg m^2).
+    Umax : float
+        Input bound (N m).
+    fc : float
+        Coulomb friction (N m).
+    x_f : float
+        Distance (rad).
+    braking : bool
+        Decelerate with ``u = -Umax`` instead of ``u = 0``.
+
+    Returns
+    -------
+    RigidBound
+        Minimum time, full-torque duration (s) and peak velocity (rad/s).
+    """
+    a = (Umax - fc) / J
+    d = (Umax + fc) / J if braking else fc / J
+    t1 = math.sqrt(2 * x_f / (a * (1 + a / d)))                  # x_f = v^2/(2a) + v^2/(2d), v = a t1
     v = a * t1
     return RigidBound(t_min=t1 + v / d, t_accel=t1, v_peak=v)

@@ -3,10 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..core.errors import ParameterError
-from ..core.validate import check_int
-
-__all__ = ["SPARSE_BLOCK", "BYTES_PER_NONZERO", "LPSize", "problem_size", "size_unchecked"]
+__all__ = ["SPARSE_BLOCK", "BYTES_PER_NONZERO", "LPSize", "problem_size"]
 
 #: Samples per block of the sparse form: states are decision variables every
 #: ``SPARSE_BLOCK`` samples and lifted (eq. (4)) in between. 1 is the
@@ -64,39 +61,23 @@ class LPSize:
 
 
 def problem_size(n: int, N: int, form: str = "sparse", block: int = SPARSE_BLOCK) -> LPSize:
-    """Variables, rows, nonzeros and memory of the LP of :func:`build_problem`, without building it.
+    """Variables, rows, nonzeros and memory of the LP of ``build_problem``, without building it.
+
+    Plain arithmetic on values that are valid already: the states of a design
+    model, a number of samples checked at the edge and the form and block of
+    an :class:`~workbook.partII.solvers.LPSpec` (its :meth:`~workbook.partII.solvers.LPSpec.size`
+    is the usual way in). Nothing is re-checked here.
 
     Parameters
     ----------
     n : int
-        Number of states of the design model (4 nominal, 6 robust).
-    N : int
-        Number of input samples.
-    form : {"sparse", "lifted"}
-    block : int
-        Samples per block of the sparse form.
-
-    Returns
-    -------
-    LPSize
-    """
-    n, N, block = check_int(n, "n", 1), check_int(N, "N", 2), check_int(block, "block", 1)
-    return size_unchecked(n, N, form, block)
-
-
-def size_unchecked(n: int, N: int, form: str, block: int) -> LPSize:
-    """:func:`problem_size` for validated integers (the search's inner loop re-checks nothing).
-
-    Parameters
-    ----------
-    n : int
-        Number of states, >= 1.
+        Number of states of the design model (4 nominal, 6 robust), >= 1.
     N : int
         Number of input samples, >= 2.
     form : {"sparse", "lifted"}
         LP form.
     block : int
-        Samples per block, >= 1.
+        Samples per block of the sparse form, >= 1.
 
     Returns
     -------
@@ -107,9 +88,7 @@ def size_unchecked(n: int, N: int, form: str, block: int) -> LPSize:
         rows = 3 * n + N + bounds                                # eq. (6) as two sides and |.| <= m, eq. (7)
         nnz = 2 * n * (N + 2) + N * (N - 1) // 2 + 1 + bounds    # G dense, V lower triangular
         return LPSize(N, form, 1, N + 1, rows, nnz, BYTES_PER_NONZERO * nnz)
-    if form != "sparse":
-        raise ParameterError(f"form must be 'sparse' or 'lifted', got {form!r}")
-    M = min(block, N)
+    M = min(block, N)                                            # the sparse form
     full, rest = divmod(N, M)
     nb = full + (rest > 0)
 

@@ -6,7 +6,7 @@ Two additions to the paper's LP, both on the exact stick-slip plant:
   friction on mass 1 is ``+fc`` whatever the sign of ``u``; the bound (8)
   ``0 <= u <= Umax`` may be widened to ``-Umax <= u <= Umax`` and the
   problem stays an LP (``braking=True`` of :func:`~workbook.partII.min_time`).
-  The rigid-body bound (:func:`~workbook.partII.formulation.rigid_bound`)
+  The rigid-body bound (:func:`~workbook.partII.rigid_body_min_time`)
   then decelerates at ``(Umax + fc)/J`` instead of ``fc/J``.
 * **Creep margin.** An error ``dfc`` in the Coulomb level shifts the
   velocity of mass 1 of the slip+ model by ``-dfc d(t)`` with

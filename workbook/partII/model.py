@@ -10,7 +10,8 @@ from ..core.validate import check_finite_array, check_positive
 from .params import TwoMassParameters, rest_target
 from .sensitivity import augmented_model
 
-__all__ = ["DESIGNS", "discretize", "predict_states", "DesignModel", "design_model"]
+__all__ = ["DESIGNS", "discretize", "predict_states", "DesignModel", "design_model", "continuous_model",
+           "build_design_model"]
 
 #: The two designs: the plant states only, or augmented with the sensitivity states.
 DESIGNS = ("nominal", "robust")
@@ -38,7 +39,6 @@ def discretize(A, B, T: float):
     Bd : ndarray, shape (n,)
         Discrete input vector.
     """
-    import control
     T = check_positive(T, "T")
     A = check_finite_array(A, "A")
     n = A.shape[0]
@@ -47,6 +47,13 @@ def discretize(A, B, T: float):
     B = check_finite_array(B, "B").reshape(-1)
     if B.shape != (n,):
         raise ParameterError(f"B must have {n} entries (one input), got {B.size}")
+    return _zoh(A, B, T)
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, T: float):
+    """ZOH of an already checked ``(A, B)`` at ``T`` through python-control (see :func:`discretize`)."""
+    import control
+    n = A.shape[0]
     sysd = control.c2d(control.ss(A, B[:, None], np.eye(n), np.zeros((n, 1))), T, method="zoh")
     return np.asarray(sysd.A, dtype=float), np.asarray(sysd.B, dtype=float).reshape(-1)
 
@@ -139,14 +146,54 @@ def design_model(params: TwoMassParameters, T: float | None = None, design: str 
         raise ParameterError(f"design must be one of {DESIGNS}, got {design!r}")
     T = params.T if T is None else check_positive(T, "T")
     x_f = params.x_f if x_f is None else check_positive(x_f, "x_f")
+    return build_design_model(params, design, T, x_f, continuous_model(params, design))
+
+
+def continuous_model(params: TwoMassParameters, design: str) -> tuple:
+    """``(A, B, state names, state units)`` of a design's continuous model, eq. (1) (robust: with (16)).
+
+    Parameters
+    ----------
+    params : TwoMassParameters
+    design : {"nominal", "robust"}
+        Checked by the caller.
+
+    Returns
+    -------
+    tuple
+        ``A`` (n, n), ``B`` (n,), names and units of the ``n`` states.
+    """
     plant = params.plant()
-    if design == "nominal":
-        A, B = plant.A, plant.B
-        names, units = plant.state_names, plant.state_units
-    else:
-        aug = augmented_model(plant)
-        A, B, names, units = aug.A, aug.B, aug.state_names, aug.state_units
-    Ad, Bd = discretize(A, B, T)
+    src = plant if design == "nominal" else augmented_model(plant)
+    return (np.asarray(src.A, dtype=float), np.asarray(src.B, dtype=float).reshape(-1),
+            tuple(src.state_names), tuple(src.state_units))
+
+
+def build_design_model(params: TwoMassParameters, design: str, T: float, x_f: float,
+                       continuous: tuple) -> DesignModel:
+    """The design model from values already checked (by :func:`design_model` or an LP specification).
+
+    The one construction of eq. (3) and the target of eq. (6): the exact ZOH of
+    the continuous model at ``T``, start at rest at 0, target
+    :func:`~workbook.partII.params.rest_target` with the sensitivity states at zero.
+
+    Parameters
+    ----------
+    params : TwoMassParameters
+    design : {"nominal", "robust"}
+    T : float
+        Sampling time (s), checked > 0.
+    x_f : float
+        Target position (rad), checked > 0.
+    continuous : tuple
+        :func:`continuous_model` of ``params`` and ``design``.
+
+    Returns
+    -------
+    DesignModel
+    """
+    A, B, names, units = continuous
+    Ad, Bd = _zoh(A, B, T)
     n = len(Bd)
     x_target = np.zeros(n)
     x_target[:4] = rest_target(x_f)         # eq. (6); the sensitivity states end at zero

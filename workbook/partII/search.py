@@ -22,10 +22,9 @@ import numpy as np
 
 from ..core.errors import ParameterError, SolverError
 from ..core.validate import check_int, check_positive
-from .formulation import SPARSE_BLOCK, rigid_bound
-from .model import design_model
+from .formulation import SPARSE_BLOCK
 from .params import TwoMassParameters, load_two_mass
-from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, solve_validated
+from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, solve_lp
 
 __all__ = ["DEFAULT_TIME_BUDGET", "LPRecord", "MinTimeResult", "min_time"]
 
@@ -306,6 +305,11 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     or below the rigid-body bound); it takes fewer LPs (6 instead of 9 at
     ``T = 1 ms``).
 
+    The arguments that define the LPs make one :class:`~workbook.partII.solvers.LPSpec`,
+    checked once (a ``coarse_T`` search uses it at ``coarse_T``,
+    :meth:`~workbook.partII.solvers.LPSpec.at`); every LP of the search is
+    solved from it (:func:`~workbook.partII.solvers.solve_lp`) with nothing re-checked.
+
     Parameters
     ----------
     params : TwoMassParameters, optional
@@ -359,41 +363,40 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     """
     t0 = time.perf_counter()
     params = load_two_mass() if params is None else params
-    T = params.T if T is None else check_positive(T, "T")
-    time_limit = check_positive(time_limit, "time_limit")
+    spec = LPSpec(params, design=design, T=T, form=form, block=block, eps_velocity=eps_velocity, braking=braking,
+                  solvers=solvers, time_limit=time_limit, max_nonzeros=max_nonzeros, x_f=x_f)
     time_budget = check_positive(time_budget, "time_budget")
-    model = design_model(params, T, design, x_f=x_f)
-    xf = model.x_target[0]
-    rb = rigid_bound(params.J1 + params.J2, params.Umax, params.fc, xf, braking)
+    N_max = None if N_max is None else check_int(N_max, "N_max", 2)
+    coarse = None if coarse_T is None else spec.at(coarse_T, "coarse_T")
     say = (print if progress is True else progress) if progress else None
+    return _min_time(spec, N_max, time_budget, say, t0, coarse if coarse and coarse.T > spec.T else None)
+
+
+def _min_time(spec: LPSpec, N_max: int | None, time_budget: float, say, t0: float,
+              coarse_spec: LPSpec | None = None) -> MinTimeResult:
+    """:func:`min_time` on a spec (checked arguments): the coarse pre-search, if any, then the search at ``spec.T``."""
+    T = spec.T
+    rb = spec.rigid_bound()
     lo = max(1, int(math.floor(rb.t_min / T)))                 # infeasible: below the rigid-body bound
-    N_max = max(lo + 2, int(math.ceil(20 * rb.t_min / T))) if N_max is None else check_int(N_max, "N_max", 2)
-    coarse, slope = None, None
+    N_max = max(lo + 2, int(math.ceil(20 * rb.t_min / T))) if N_max is None else N_max
     start = [max(lo + 1 + i, int(math.ceil(f * rb.t_min / T))) for i, f in enumerate(_START)]
-    if coarse_T is not None and check_positive(coarse_T, "coarse_T") > T:
-        coarse = min_time(params, design, coarse_T, form, time_limit=time_limit, solvers=solvers,
-                          progress=progress, eps_velocity=eps_velocity, x_f=x_f, block=block,
-                          time_budget=time_budget, max_nonzeros=max_nonzeros, braking=braking)
+    coarse, slope = None, None
+    if coarse_spec is not None:
+        coarse = _min_time(coarse_spec, None, time_budget, say, time.perf_counter())
         start, slope = _coarse_start(coarse, lo, T)
     search = _Search(T, lo, N_max, start, slope)
     n_before = coarse.n_solves if coarse else 0
 
-    eps = params.eps_velocity if eps_velocity is None else check_positive(eps_velocity, "eps_velocity", True)
-    block, max_nonzeros = check_int(block, "block", 1), check_int(max_nonzeros, "max_nonzeros", 1)
-    if not solvers:
-        raise ParameterError("solvers must name at least one solver")
-
-    def solve(N: int, left: float) -> LPResult:     # arguments validated above: build and solve only
-        return solve_validated(params, model, N, form, solvers, min(time_limit, left), eps, 0.0, block,
-                               max_nonzeros, braking)
+    def solve(N: int, left: float) -> LPResult:     # the spec is checked: build and solve only
+        return solve_lp(spec, N, min(spec.time_limit, left))
 
     best, stopped_by = _drive(search, solve, t0, time_budget, n_before, say,
-                              lambda lp: _check_reachable(search, lp, xf, time_limit))
+                              lambda lp: _check_reachable(search, lp, spec.x_f, spec.time_limit))
     if best is None:
         und = f" (undecided LPs at N = {search.undecided})" if search.undecided else ""
         raise SolverError(f"undecided because of limits: {stopped_by}; no feasible N found{und}")
     hist = search.records
-    return MinTimeResult(t_min=best.N * T, N=best.N, T=T, design=design, u=best.u, t=T * np.arange(best.N),
+    return MinTimeResult(t_min=best.N * T, N=best.N, T=T, design=spec.design, u=best.u, t=T * np.arange(best.N),
                          x=best.x, n_solves=len(hist) + n_before,
                          solve_time=sum(r.solve_time for r in hist) + (coarse.solve_time if coarse else 0.0),
                          wall_time=time.perf_counter() - t0, lower_bound=rb.t_min, history=hist,

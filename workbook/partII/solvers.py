@@ -1,24 +1,40 @@
-"""Solver adapters: one feasibility LP decided by its final-state miss, with time limits and fallbacks."""
+"""One feasibility LP: its specification (made and validated once), the solver adapters, time limits, fallbacks.
+
+:class:`LPSpec` holds everything that defines a family of LPs (5)-(8) but
+the number of samples ``N``, checked when it is made; :func:`solve_lp`
+decides one LP of a specification and re-checks nothing.
+:func:`solve_profile` is the convenience for one LP (it makes the spec);
+the minimum-time search (:func:`~workbook.partII.search.min_time`) makes
+one spec and solves all its LPs with it.
+"""
 from __future__ import annotations
 
+import copy
+import math
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 
+from ..core.errors import ParameterError, ParameterTypeError
 from ..core.validate import check_int, check_positive
 from .formulation import SPARSE_BLOCK, build_problem, input_floor
-from .lpsize import size_unchecked
-from .model import DesignModel, design_model, predict_states
+from .friction import RigidBound, bang_bound
+from .lpsize import LPSize, problem_size
+from .model import DESIGNS, DesignModel, build_design_model, continuous_model, predict_states
 from .params import TwoMassParameters
-from ..core.errors import ParameterError
 
-__all__ = ["silence_highs_banner", "STATUSES", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE", "MISS_INFEASIBLE", "MAX_NONZEROS", "LPResult",
-           "check_size", "installed_lp_solvers", "solve_profile", "solve_validated"]
+__all__ = ["silence_highs_banner", "STATUSES", "SOLVER_NAMES", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE",
+           "MISS_INFEASIBLE", "MAX_NONZEROS", "FORMS", "LPSpec", "LPResult", "installed_lp_solvers", "solve_lp",
+           "solve_profile"]
 
 #: Solver outcomes reported in :attr:`LPResult.status`.
 STATUSES = ("optimal", "infeasible", "time_limit", "error", "unknown")
+#: The solvers an :class:`LPSpec` may name (see :func:`solve_profile`).
+SOLVER_NAMES = ("CLARABEL", "HIGHS-ipm", "HIGHS", "SCS")
+#: The LP forms: the sparse form (states as variables) and the paper's lifted form (4)-(7).
+FORMS = ("sparse", "lifted")
 #: Default solver order, chosen by measurement (2 shared cores, median of
 #: several runs): Clarabel (interior point: the central solution, pulse +
 #: spring-compensation ramp as in Fig. 2, not a chattering vertex), then
@@ -42,6 +58,196 @@ MISS_FEASIBLE, MISS_INFEASIBLE = 1e-8, 1e-7
 #: default: about 800 MB (see :data:`~workbook.partII.lpsize.BYTES_PER_NONZERO`),
 #: N of about 110,000 samples in the sparse form, 2000 in the lifted form.
 MAX_NONZEROS = 2_000_000
+
+
+@dataclass(frozen=True)
+class LPSpec:
+    """One family of feasibility LPs (5)-(8) (robust: with (16)): everything but ``N``, validated once, when made.
+
+    Making a spec checks every field, with an error that names the field and
+    its allowed range; the optional fields are resolved (``T``, ``x_f`` and
+    ``eps_velocity`` from the parameter set) and the discrete design model
+    is built. Nothing that takes a spec checks these again:
+    :func:`solve_lp` decides one LP of it, the search
+    (:func:`~workbook.partII.search.min_time`) all of its LPs.
+
+    Parameters
+    ----------
+    params : TwoMassParameters
+        The parameter set (validated when it was made; not re-checked).
+    design : {"nominal", "robust"}
+        The design model: the plant's states, or with the sensitivity states (16).
+    T : float, optional
+        Sampling time (s), > 0; default ``params.T``.
+    form : {"sparse", "lifted"}
+        Sparse: states as variables, dynamics (5) as equalities (the states
+        every ``block`` samples, lifted in between). Lifted: the paper's
+        block form (4)-(7).
+    block : int
+        Samples per block of the sparse form, >= 1 (default :data:`SPARSE_BLOCK`).
+    eps_velocity : float, optional
+        Numerical zero of eq. (7) (rad/s), >= 0; default ``params.eps_velocity``.
+    eps_torque : float
+        Margin of the first input above stiction (N m), >= 0; default 0.
+    braking : bool
+        Allow negative torque: ``-Umax <= u <= Umax`` instead of eq. (8).
+    solvers : sequence of str
+        Tried in order until one decides, each one of :data:`SOLVER_NAMES`
+        (see :func:`solve_profile`); default :data:`DEFAULT_SOLVERS`.
+    time_limit : float
+        Time limit (s) of each LP, build and solver attempts together, > 0.
+    max_nonzeros : int
+        Largest constraint matrix (nonzeros, estimated before building), >= 1.
+    x_f : float, optional
+        Target position (rad), > 0; default ``params.x_f``.
+    use_model : DesignModel, optional
+        A discrete model to use instead of building one; ``design`` must be
+        its design, ``T`` and ``x_f`` ``None`` or its own.
+
+    Attributes
+    ----------
+    model : DesignModel
+        The discrete design model (built from ``params``, ``T``, ``design``,
+        ``x_f``, or the one given). Not a constructor argument:
+        ``dataclasses.replace`` builds it anew for the new fields.
+    solvers : tuple of str
+
+    Raises
+    ------
+    ParameterError
+        For a value out of its range (the message names the field and the range).
+    ParameterTypeError
+        For a value of the wrong type.
+    """
+
+    params: TwoMassParameters
+    design: str = "nominal"
+    T: float | None = None
+    form: str = "sparse"
+    block: int = SPARSE_BLOCK
+    eps_velocity: float | None = None
+    eps_torque: float = 0.0
+    braking: bool = False
+    solvers: tuple = DEFAULT_SOLVERS
+    time_limit: float = 20.0
+    max_nonzeros: int = MAX_NONZEROS
+    x_f: float | None = None
+    use_model: InitVar[DesignModel | None] = None
+    model: DesignModel = field(init=False, compare=False, repr=False)
+    _plant: tuple = field(default=None, init=False, compare=False, repr=False)   # continuous A, B, names, units
+
+    def __post_init__(self, use_model):
+        p = self.params
+        if not isinstance(p, TwoMassParameters):
+            raise ParameterTypeError(f"params must be a TwoMassParameters, got {type(p).__name__}")
+        if self.design not in DESIGNS:
+            raise ParameterError(f"design must be one of {DESIGNS}, got {self.design!r}")
+        if self.form not in FORMS:
+            raise ParameterError(f"form must be 'sparse' or 'lifted', got {self.form!r}")
+        if not isinstance(self.braking, (bool, np.bool_)):
+            raise ParameterTypeError(f"braking must be True or False, got {self.braking!r}")
+        put = object.__setattr__
+        put(self, "block", check_int(self.block, "block", 1))
+        put(self, "eps_velocity", p.eps_velocity if self.eps_velocity is None
+            else check_positive(self.eps_velocity, "eps_velocity", True))
+        put(self, "eps_torque", check_positive(self.eps_torque, "eps_torque", True))
+        put(self, "braking", bool(self.braking))
+        put(self, "solvers", _solver_names(self.solvers))
+        put(self, "time_limit", check_positive(self.time_limit, "time_limit"))
+        put(self, "max_nonzeros", check_int(self.max_nonzeros, "max_nonzeros", 1))
+        if use_model is None:
+            put(self, "T", p.T if self.T is None else check_positive(self.T, "T"))
+            put(self, "x_f", p.x_f if self.x_f is None else check_positive(self.x_f, "x_f"))
+            put(self, "_plant", continuous_model(p, self.design))
+            put(self, "model", self._discrete(self.T))
+        else:
+            self._take_model(use_model)
+
+    def _take_model(self, m):
+        """Use a given design model: ``T`` and ``x_f`` are its own; ``design`` must match."""
+        if not isinstance(m, DesignModel):
+            raise ParameterTypeError(f"model must be a DesignModel, got {type(m).__name__}")
+        own = {"design": m.design, "T": m.T, "x_f": float(m.x_target[0])}
+        for name, value in own.items():
+            given = getattr(self, name)
+            if given is not None and given != value:
+                raise ParameterError(f"{name} must be the model's, {value!r}, got {given!r}")
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "model", m)
+
+    def at(self, T: float, name: str = "T") -> LPSpec:
+        """The same family at another sampling time: ``T`` is checked, the other fields are kept.
+
+        Parameters
+        ----------
+        T : float
+            Sampling time (s), > 0.
+        name : str
+            The name of ``T`` in an error message (e.g. ``"coarse_T"``).
+
+        Returns
+        -------
+        LPSpec
+            A copy with ``T`` and its design model (``model``) replaced.
+        """
+        T = check_positive(T, name)
+        other = copy.copy(self)                       # no __init__: the kept fields are valid already
+        if other._plant is None:                      # made with a given model: the plant's matrices now
+            object.__setattr__(other, "_plant", continuous_model(self.params, self.design))
+        object.__setattr__(other, "T", T)
+        object.__setattr__(other, "model", other._discrete(T))
+        return other
+
+    def _discrete(self, T: float) -> DesignModel:
+        """The design model at ``T`` from the spec's checked values and its continuous model (made once)."""
+        return build_design_model(self.params, self.design, T, self.x_f, self._plant)
+
+    def size(self, N: int) -> LPSize:
+        """Size of the LP at ``N`` samples before it is built (:func:`~workbook.partII.lpsize.problem_size`).
+
+        Parameters
+        ----------
+        N : int
+            Number of input samples, >= 2 (from a checked caller; not re-checked).
+
+        Returns
+        -------
+        LPSize
+        """
+        return problem_size(len(self.model.Bd), N, self.form, self.block)
+
+    def rigid_bound(self) -> RigidBound:
+        """Rigid-body lower bound on the minimum time of this family (with braking if it brakes).
+
+        Returns
+        -------
+        RigidBound
+            See :func:`~workbook.partII.friction.rigid_body_min_time`.
+
+        Raises
+        ------
+        ParameterError
+            If the parameters are outside the range where the bound is a finite number.
+        """
+        p = self.params
+        rb = bang_bound(p.J1 + p.J2, p.Umax, p.fc, self.x_f, self.braking)
+        if not all(math.isfinite(v) for v in (rb.t_min, rb.t_accel, rb.v_peak)):
+            raise ParameterError(f"rigid-body bound of J = {p.J1 + p.J2!r}, Umax = {p.Umax!r}, fc = {p.fc!r}, "
+                                 f"x_f = {self.x_f!r}: the values are outside the range where it is "
+                                 "representable (it would not be finite)")
+        return rb
+
+
+def _solver_names(solvers) -> tuple:
+    if isinstance(solvers, str):
+        raise ParameterTypeError(f"solvers must be a sequence of solver names such as ('HIGHS',), got {solvers!r}")
+    names = tuple(solvers)
+    if not names:
+        raise ParameterError("solvers must name at least one solver")
+    for name in names:
+        if name not in SOLVER_NAMES:
+            raise ParameterError(f"unknown solver {name!r}; use HIGHS, HIGHS-ipm, CLARABEL or SCS")
+    return names
 
 
 @dataclass
@@ -164,11 +370,9 @@ def _attempt(prob, name: str, time_limit: float):
     elif name == "CLARABEL":
         opts = dict(time_limit=float(time_limit))
         solver = cp.CLARABEL
-    elif name == "SCS":
+    else:                                     # "SCS", the last of SOLVER_NAMES (an LPSpec names no other)
         opts = dict(time_limit_secs=float(time_limit))
         solver = cp.SCS
-    else:
-        raise ParameterError(f"unknown solver {name!r}; use HIGHS, HIGHS-ipm, CLARABEL or SCS")
     t0 = time.perf_counter()
     try:
         with warnings.catch_warnings():
@@ -217,41 +421,6 @@ def _decide(prob, m, solvers, deadline: float):
     return status, name, miss, attempts
 
 
-def check_size(n: int, N: int, form: str, block: int, max_nonzeros: int, T: float | None = None):
-    """Estimate the LP's size (:func:`~workbook.partII.lpsize.problem_size`) and refuse it if too large.
-
-    Parameters
-    ----------
-    n : int
-        Number of states of the design model.
-    N : int
-        Number of input samples.
-    form : {"sparse", "lifted"}
-    block : int
-        Samples per block of the sparse form.
-    max_nonzeros : int
-        Largest allowed number of nonzeros of the constraint matrix.
-    T : float, optional
-        Sampling time (s), only for the message.
-
-    Returns
-    -------
-    LPSize
-        The estimate, if within the limit.
-
-    Raises
-    ------
-    ParameterError
-        If the estimate is above ``max_nonzeros``.
-    """
-    size = size_unchecked(n, N, form, block)
-    if size.nonzeros > max_nonzeros:
-        at = "" if T is None else f"T = {T:g} s, "
-        raise ParameterError(f"LP too large, not built: {at}{size.describe()}; above max_nonzeros = "
-                             f"{max_nonzeros:,}. Use a larger T or raise max_nonzeros")
-    return size
-
-
 def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, design: str = "nominal",
                   form: str = "sparse", solvers=DEFAULT_SOLVERS,
                   time_limit: float = 20.0, eps_velocity: float | None = None,
@@ -263,12 +432,14 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     The final-state equality (6) is relaxed by a miss ``m`` that is
     minimised (see the module docstring): the LP is feasible if ``m* <=``
     :data:`MISS_FEASIBLE`, infeasible if ``m* >`` :data:`MISS_INFEASIBLE`.
+    The arguments but ``N`` make an :class:`LPSpec` (checked there, once);
+    :func:`solve_lp` decides the LP.
 
     Parameters
     ----------
     params : TwoMassParameters
     N : int
-        Number of input samples, ``t_f = N T``.
+        Number of input samples, ``t_f = N T``, >= 2.
     T : float, optional
         Sampling time (s); default ``params.T``.
     design : {"nominal", "robust"}
@@ -290,7 +461,9 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     eps_torque : float
         Margin of the first input above stiction (N m), default 0.
     model : DesignModel, optional
-        The discrete model (default: :func:`design_model` of ``params``, ``T``, ``design``).
+        The discrete model (default: :func:`~workbook.partII.model.design_model`
+        of ``params``, ``T``, ``design``); when given, its own ``T`` and
+        design are used and the arguments ``T`` and ``design`` are ignored.
     block : int
         Samples per block of the sparse form, >= 1 (default :data:`SPARSE_BLOCK`).
     max_nonzeros : int
@@ -311,64 +484,55 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
         states the estimated size and memory).
     """
     N = check_int(N, "N", 2)
-    block = check_int(block, "block", 1)
-    time_limit = check_positive(time_limit, "time_limit")
-    max_nonzeros = check_int(max_nonzeros, "max_nonzeros", 1)
-    if not solvers:
-        raise ParameterError("solvers must name at least one solver")
-    model = design_model(params, T, design) if model is None else model
-    eps = params.eps_velocity if eps_velocity is None else check_positive(eps_velocity, "eps_velocity", True)
-    return solve_validated(params, model, N, form, solvers, time_limit, eps, eps_torque, block, max_nonzeros,
-                           braking)
+    if model is not None:                     # the model's own T and design, as the arguments say
+        T, design = None, getattr(model, "design", design)
+    spec = LPSpec(params, design=design, T=T, form=form, block=block, eps_velocity=eps_velocity,
+                  eps_torque=eps_torque, braking=braking, solvers=solvers, time_limit=time_limit,
+                  max_nonzeros=max_nonzeros, use_model=model)
+    return solve_lp(spec, N)
 
 
-def solve_validated(params: TwoMassParameters, model: DesignModel, N: int, form: str, solvers, time_limit: float,
-                    eps: float, eps_torque: float, block: int, max_nonzeros: int, braking: bool) -> LPResult:
-    """:func:`solve_profile` for arguments that are already validated (the search's inner loop).
+def solve_lp(spec: LPSpec, N: int, time_limit: float | None = None) -> LPResult:
+    """Decide the LP of ``spec`` at ``N`` samples: refuse it if too large, build it, try the solvers.
 
-    Validation happens once, at the edge (:func:`solve_profile`, :func:`~workbook.partII.search.min_time`);
-    this function re-checks nothing but the size limit, which depends on ``N``.
+    Nothing is re-checked: the spec was validated when made, ``N`` and
+    ``time_limit`` come from a checked caller (:func:`solve_profile`, the
+    search's bracket and budget).
 
     Parameters
     ----------
-    params : TwoMassParameters
-        Validated parameter set.
-    model : DesignModel
-        The discrete model.
+    spec : LPSpec
+        The LP family.
     N : int
         Number of input samples, >= 2.
-    form : {"sparse", "lifted"}
-        LP form.
-    solvers : sequence of str
-        Solver order.
-    time_limit : float
-        Time limit of the build and every attempt together (s).
-    eps : float
-        Lower bound of omega1 in eq. (7) (rad/s).
-    eps_torque : float
-        Margin of the first input above stiction (N m).
-    block : int
-        Samples per block of the sparse form.
-    max_nonzeros : int
-        Size limit (nonzeros).
-    braking : bool
-        Allow -Umax <= u.
+    time_limit : float, optional
+        Time limit (s) of this LP, build and attempts together, > 0;
+        default ``spec.time_limit`` (the search passes what its budget leaves).
 
     Returns
     -------
     LPResult
+
+    Raises
+    ------
+    ParameterError
+        If the LP's estimated size is above ``spec.max_nonzeros`` (it is not built).
     """
-    check_size(len(model.Bd), N, form, block, max_nonzeros, model.T)
+    size = spec.size(N)
+    if size.nonzeros > spec.max_nonzeros:
+        raise ParameterError(f"LP too large, not built: T = {spec.T:g} s, {size.describe()}; above max_nonzeros = "
+                             f"{spec.max_nonzeros:,}. Use a larger T or raise max_nonzeros")
     t0 = time.perf_counter()
-    prob, v, m = build_problem(model, N, form, eps, eps_torque, block, braking)
-    status, name, miss, attempts = _decide(prob, m, solvers, t0 + time_limit)
+    prob, v, m = build_problem(spec, N)
+    limit = spec.time_limit if time_limit is None else time_limit
+    status, name, miss, attempts = _decide(prob, m, spec.solvers, t0 + limit)
     solve_time = sum(a[2] for a in attempts)
     u = x = None
     feasible = {"optimal": True, "infeasible": False}.get(status)
+    model, Umax = spec.model, spec.params.Umax
     if feasible:
-        u = np.clip(np.asarray(v.value, dtype=float) * params.Umax, input_floor(params.Umax, braking), params.Umax)
-        x = predict_states(model.Ad, model.Bd, u, params.fc, model.x0)
-    return LPResult(status=status, feasible=feasible, miss=miss, u=u, x=x, N=N, T=model.T, form=form,
-                    block=block if form == "sparse" else 1, solver=name, solve_time=solve_time, wall_time=time.perf_counter() - t0,
-                    attempts=attempts, model=model)
-
+        u = np.clip(np.asarray(v.value, dtype=float) * Umax, input_floor(Umax, spec.braking), Umax)
+        x = predict_states(model.Ad, model.Bd, u, spec.params.fc, model.x0)
+    return LPResult(status=status, feasible=feasible, miss=miss, u=u, x=x, N=N, T=model.T, form=spec.form,
+                    block=spec.block if spec.form == "sparse" else 1, solver=name, solve_time=solve_time,
+                    wall_time=time.perf_counter() - t0, attempts=attempts, model=model)

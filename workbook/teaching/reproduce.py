@@ -214,9 +214,8 @@ def _partII_robustness(c: _Context) -> list[Record]:
 
 
 def _partII_braking_margin(c: _Context) -> list[Record]:
-    from ..partII.formulation import rigid_bound
     from ..partII.margin import eps_cap, eps_rule, margin_row
-    from ..partII import min_time
+    from ..partII import min_time, rigid_body_min_time
     p = c.params
     rb = c.get("braking", lambda: min_time(p, braking=True))
     eps = eps_rule(p, 0.01 * p.fc, rb.N)
@@ -225,7 +224,8 @@ def _partII_braking_margin(c: _Context) -> list[Record]:
         _rec("partII.t_min_braking_s", rb.t_min, None, "s",
              "minimum time with braking, -Umax <= u <= Umax (the paper restricts u >= 0, eq. (8)); omega1 > 0 "
              "keeps it an LP", "16", "exact"),
-        _rec("partII.rigid_bound_braking_s", rigid_bound(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min,
+        _rec("partII.rigid_bound_braking_s",
+             rigid_body_min_time(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min,
              None, "s", "rigid-body bound with braking (deceleration (Umax + fc)/J)", "16", "exact"),
         _rec("partII.eps_cap_rad_per_s", eps_cap(p), None, "rad/s",
              "largest creep margin eps an LP without braking can keep (one sample's velocity change)", "16", "exact"),

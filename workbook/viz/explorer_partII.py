@@ -1,14 +1,14 @@
 """Part II explorer: LP sample time, design, stiffness and friction error (ipywidgets)."""
 from __future__ import annotations
 
+import html
 import io
-import time
 
 import numpy as np
 
 from ..core.validate import check_positive
 from .style import COLORS, STYLE
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, SolverError
 
 __all__ = ["PartIIExplorer"]
 
@@ -20,8 +20,11 @@ class PartIIExplorer:
     stiffness error and friction error of the simulated plant (the profile
     is designed for the nominal plant). Changing ``T`` or the design re-solves
     the minimum-time LP (:func:`workbook.partII.min_time`) with a per-solve time
-    limit and a total budget; a progress bar counts the LP solves and a
-    timed-out search is reported, never shown as a result. Errors only
+    limit and a total budget, which the search itself keeps; a progress bar
+    counts the LP solves. A search stopped by its budget is reported in the
+    status line with the search's own words: with no feasible ``N`` found
+    there is no profile (never a result shown), after one the best profile so
+    far is shown, marked as an upper bound on the minimum time. Errors only
     re-simulate (:func:`workbook.partII.verify_profile`). Profiles are cached per
     ``(T, design)``.
 
@@ -46,7 +49,7 @@ class PartIIExplorer:
         The profile of the current ``(T, design)``.
     verification : Verification or None
         Its exact simulation on the plant with the current errors (None after
-        a timed-out search).
+        a search that found no profile within its budget).
     stuck : list of (float, float)
         Where mass 1 sticks (s), :meth:`stuck_phases`: the blue bands of the
         figure and the count of the info line.
@@ -102,7 +105,6 @@ class PartIIExplorer:
         key = (T, design)
         bar = self.progress
         if key not in self._cache:
-            t0 = time.perf_counter()
             bar.bar_style, bar.value, bar.max = "info", 0, self.PROGRESS_ESTIMATE
             bar.description = "LP solves"
             self.status.value = f"<b>solving the {design} LP for T = {T * 1e3:g} ms …</b>"
@@ -111,24 +113,23 @@ class PartIIExplorer:
                 if bar.value + 1 >= bar.max:
                     bar.max = bar.max + self.PROGRESS_ESTIMATE // 2
                 bar.value = bar.value + 1
-                if time.perf_counter() - t0 > self.budget:
-                    raise TimeoutError(f"minimum-time search exceeded its budget of {self.budget:g} s")
 
             try:
-                self._cache[key] = min_time(self.params, design=design, T=T,
-                                            time_limit=self.time_limit, progress=tick)
-            except TimeoutError:
+                self._cache[key] = min_time(self.params, design=design, T=T, time_limit=self.time_limit,
+                                            time_budget=self.budget, progress=tick)
+            except SolverError:                  # the budget (or the limits) left no feasible N
                 bar.bar_style = "danger"
                 raise
-        n = max(self._cache[key].n_solves, 1)
+        res = self._cache[key]
+        n = max(res.n_solves, 1)
         bar.max = n        # a finished search shows a full bar (value is clipped to max)
         bar.value = n
-        bar.bar_style = "success"
-        bar.description = f"{self._cache[key].n_solves} LP solves"
-        return self._cache[key]
+        bar.bar_style = "warning" if res.stopped_by else "success"
+        bar.description = f"{res.n_solves} LP solves"
+        return res
 
     def update(self):
-        """Re-solve if needed, re-simulate, redraw; returns the Verification (or None on time-out).
+        """Re-solve if needed, re-simulate, redraw; returns the Verification (None: no profile in the budget).
 
         The minimum-time profile for the chosen ``T`` and design comes from
         the cache or is solved (:meth:`_profile`); it is verified on the exact
@@ -141,15 +142,15 @@ class PartIIExplorer:
         -------
         Verification or None
             The result of :func:`workbook.partII.verify_profile`; ``None``
-            (with the reason in the status line) when the search exceeded
-            its time budget.
+            (with the search's message in the status line) when the search
+            found no feasible profile within its time budget.
         """
         from ..partII import perturbed_plant, verify_profile
         c = {k: v.value for k, v in self.controls.items()}
         try:
             prof = self._profile(c["T"], c["design"])
-        except TimeoutError as exc:
-            self.status.value = f"<b style='color:#c00000'>no profile: {exc}</b>"
+        except SolverError as exc:
+            self.status.value = f"<b style='color:#c00000'>no profile: {html.escape(str(exc))}</b>"
             self.verification = None
             return None
         p = self.params
@@ -160,7 +161,10 @@ class PartIIExplorer:
         self.image.value = self._draw(prof, v, self.stuck)
         before = [(a, b) for a, b in self.stuck if a < v.t_f]
         rest = [a for a, b in self.stuck if a >= v.t_f]
-        self.status.value = (
+        stopped = ("" if prof.stopped_by is None else
+                   f"<b style='color:#c00000'>search stopped early ({html.escape(prof.stopped_by)}): "
+                   "t_min is an upper bound</b>; ")
+        self.status.value = stopped + (
             f"t_min = {prof.t_min:.3f} s ({prof.N} samples, {prof.n_solves} LP solves); "
             f"residual vibration after t_f: <b>{v.residual_after * 1e3:.2f} mrad</b>; "
             f"final error θ1: {v.final_error[0] * 1e3:+.2f} mrad; "

@@ -1,7 +1,7 @@
 """The graders of notebook 16 (exercises ``"16.1"`` ... ``"16.3"``): braking and the creep margin.
 
 Each checker computes its reference from the package (:mod:`workbook.partII.margin`,
-:func:`~workbook.partII.formulation.rigid_bound`) when the answer is given (a
+:func:`~workbook.partII.rigid_body_min_time`) when the answer is given (a
 ``None`` answer is *not attempted* at once), returns a
 :class:`~workbook.teaching.exercises.grading.Verdict` and takes the parameters as the
 optional keyword ``params`` (default :func:`~workbook.partII.load_two_mass`).
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from ...core.errors import ParameterError, ParameterTypeError
 from ...partII import load_two_mass, min_time
-from ...partII.formulation import rigid_bound
+from ...partII import rigid_body_min_time
 from ...partII.margin import exact_misses, margin_row
 from .grading import Verdict, exercise, grade_values, parse_number
 
@@ -23,11 +23,11 @@ _P = "from workbook.partII import load_two_mass, min_time, margin, formulation\n
 
 @exercise("16.1", _NB, "compute", unattempted=_NONE, solution=(
     _P + "J = p.J1 + p.J2\n"
-    "answer_16_1 = formulation.rigid_bound(J, p.Umax, p.fc, p.x_f, braking=True).t_min"))
+    "answer_16_1 = rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=True).t_min"))
 def _ex_16_1(answer, params=None) -> Verdict:
     """The rigid-body minimum time with braking (s)."""
     p = load_two_mass() if params is None else params
-    ref = rigid_bound(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min
+    ref = rigid_body_min_time(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min
     return grade_values("16.1", answer, ref, "s", "accelerate at (Umax - fc)/J, brake at (Umax + fc)/J: "
                         "eq. (R2), section 1 of notebook 16 (friction helps the braking)", 1e-3, 0.05)
 
