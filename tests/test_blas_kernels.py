@@ -49,6 +49,12 @@ def kernels():
     return native, others
 
 
+def _lower_priority():
+    """Run the repeated numerics at a lower priority (nice 10): the tests running beside them (the hub,
+    the browser) have time limits, these runs have none that matter."""
+    os.nice(10)
+
+
 def _env(coretype: str | None, threads: int) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "PYTEST_XDIST_WORKER")}
     if coretype:
@@ -63,7 +69,7 @@ def _reproduce(path: Path, coretype: str | None, threads: int) -> str:
             "from workbook.teaching.cli import main; print('BLAS kernel:', blas_kernels.corename()); "
             f"sys.exit(main(['reproduce', '--json', {str(path)!r}]))")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=_env(coretype, threads), capture_output=True,
-                       text=True, timeout=900)
+                       text=True, timeout=900, preexec_fn=_lower_priority)
     assert r.returncode == 0, r.stderr[-3000:]
     return r.stdout.split("BLAS kernel:", 1)[1].split()[0]
 
@@ -101,7 +107,8 @@ def test_numerical_tests_and_notebooks_under_another_kernel(kernels, which, thre
     env.pop("MPLBACKEND", None)                  # the notebooks run with the inline backend, as in JupyterLab
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", "--nbval-lax",
            "--nbval-current-env", "-m", "not kernels", *[f"tests/{t}" for t in NUMERIC_TESTS], *notebooks]
-    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=3000)
+    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=3000,
+                       preexec_fn=_lower_priority)
     tail = "\n".join(r.stdout.splitlines()[-25:])
     assert f"BLAS kernel: {name}" in r.stdout, f"OPENBLAS_CORETYPE={coretype} was not applied:\n{tail}"
     assert r.returncode == 0, f"under OPENBLAS_CORETYPE={coretype}, {threads} thread(s):\n{tail}\n{r.stderr[-2000:]}"

@@ -430,6 +430,10 @@ def test_three_students_two_notebooks_each(tmp_path, record_property):
         # measurements: kernels, users' servers, hub, proxy
         procs = hub.snapshot()
         for run in runs:
+            if not any(f"kernel-{run['kernel']}.json" in cmd for _, cmd in procs.values()):
+                pytest.fail(f"the kernel of {run['user']}/{run['notebook']} is gone after its run "
+                            f"({run.get('wall_s')} s; load average {os.getloadavg()[0]:.1f}); "
+                            f"its errors: {run.get('errors') or 'none'}")
             pid = _kernel_pid(procs, run["kernel"])
             run["kernel_pid"] = pid
             mem = _memory(pid)
