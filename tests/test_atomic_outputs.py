@@ -50,7 +50,7 @@ import json as _json
 import numpy as _np
 
 from workbook.partII import read_profile_csv, write_profile_csv
-from workbook.partII.export import sidecar_path
+from workbook.partII.lp.profile_csv import sidecar_path
 
 
 def _profile(tmp_path, n=7205):

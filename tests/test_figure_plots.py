@@ -96,7 +96,7 @@ def test_ideal_vs_sampled_titles_carry_the_measured_ratio_and_the_rate():
 
 def test_stiffness_models_draws_each_profile_on_each_model_on_a_log_scale():
     import numpy as np
-    from workbook.partII.studies import StiffnessSweep
+    from workbook.partII.experiments.sweeps import StiffnessSweep
     from workbook.viz.figs_partII import plot_stiffness_models
     e = np.array([-0.1, 0.0, 0.1])
     sweeps = {m: StiffnessSweep(e, {"nominal": np.array([1e-2, 0.0, 1e-2]), "robust": np.array([1e-3, 0.0, 1e-3])},

@@ -58,7 +58,7 @@ def test_lifted_and_sparse_agree(small):
 
 def test_sparse_blocks_hold_the_true_states(params):
     """Plugging the states of any input into the block matrices satisfies them exactly."""
-    from workbook.partII.formulation import sparse_blocks as _sparse_blocks, state_scales as _scales
+    from workbook.partII.lp.formulation import sparse_blocks as _sparse_blocks, state_scales as _scales
     m = design_model(params, 1e-3)
     N = 53
     u = np.random.default_rng(0).uniform(0, params.Umax, N)
@@ -299,7 +299,7 @@ def test_public_lp_entry_points_check_T_and_fc_at_most_once(small, monkeypatch, 
 
 def test_solve_lp_checks_nothing(small, monkeypatch):
     """The inner solve takes a spec (checked when made) and re-checks none of its fields."""
-    from workbook.partII.solvers import LPSpec, solve_lp
+    from workbook.partII.lp.solvers import LPSpec, solve_lp
     spec = LPSpec(small, design="robust", solvers=FAST_SOLVERS, eps_velocity=small.eps_velocity)
     checks = _Checks(monkeypatch)
     r = solve_lp(spec, 40)
@@ -317,7 +317,7 @@ def test_budget_after_a_feasible_N_returns_an_upper_bound(small, nominal, monkey
     """The budget runs out (a clock that jumps after the first feasible LP): best profile, limit named."""
     import types
     import time as _time
-    from workbook.partII import search
+    from workbook.partII.lp import search
     jump = [0.0]
     monkeypatch.setattr(search, "time", types.SimpleNamespace(perf_counter=lambda: _time.perf_counter() + jump[0]))
 
@@ -332,7 +332,7 @@ def test_budget_after_a_feasible_N_returns_an_upper_bound(small, nominal, monkey
 
 
 def test_huge_lp_refused_by_the_size_estimate_before_building(params, monkeypatch):
-    from workbook.partII import solvers
+    from workbook.partII.lp import solvers
 
     def no_build(*a, **k):
         raise AssertionError("the LP was built")
@@ -346,9 +346,9 @@ def test_huge_lp_refused_by_the_size_estimate_before_building(params, monkeypatc
 
 def test_size_estimate_matches_the_built_lp(small):
     import cvxpy as cp
-    from workbook.partII.formulation import build_problem
-    from workbook.partII.lpsize import problem_size
-    from workbook.partII.solvers import LPSpec
+    from workbook.partII.lp.formulation import build_problem
+    from workbook.partII.lp.lpsize import problem_size
+    from workbook.partII.lp.solvers import LPSpec
     for design, form, N, block in (("nominal", "sparse", 57, 10), ("robust", "sparse", 40, 1),
                                    ("nominal", "lifted", 50, 1)):
         spec = LPSpec(small, design=design, form=form, block=block)
@@ -410,7 +410,7 @@ def test_cli_checks_out_is_writable_before_solving(tmp_path, capsys, monkeypatch
 ])
 def test_search_state_machine_on_a_synthetic_boundary(n_star, miss, steps):
     """The state machine alone (no LP): it ends on the boundary, with the expected kinds of step."""
-    from workbook.partII.search import LPRecord, _Search
+    from workbook.partII.lp.search import LPRecord, _Search
     s = _Search(T=1e-3, lo=665, N_max=20000, start=[679, 706])
     assert s.state == "unbounded"
     while not s.done:

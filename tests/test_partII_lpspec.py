@@ -7,8 +7,8 @@ import pytest
 from workbook.core.errors import ParameterError, ParameterTypeError
 from workbook.partII import FAST_SOLVERS, design_model, load_two_mass, min_time, solve_profile
 from workbook.partII import rigid_body_min_time as rigid_bound
-from workbook.partII.lpsize import problem_size
-from workbook.partII.solvers import LPSpec, solve_lp
+from workbook.partII.lp.lpsize import problem_size
+from workbook.partII.lp.solvers import LPSpec, solve_lp
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +122,7 @@ def test_solve_lp_takes_the_search_time_limit(small):
 
 def test_solver_names_are_checked_before_any_lp(small, monkeypatch):
     """An unknown solver late in the list used to fail only when reached; now the spec refuses it."""
-    from workbook.partII import solvers
+    from workbook.partII.lp import solvers
 
     def no_build(*a, **k):
         raise AssertionError("the LP was built")

@@ -8,8 +8,8 @@ import pytest
 
 from workbook.partII import load_two_mass, min_time, read_profile_csv, verify_profile
 from workbook.partII import rigid_body_min_time as rigid_bound
-from workbook.partII.margin import deficit_bound, eps_cap, eps_rule, linear_miss, margin_row, velocity_deficit
-from workbook.partII.model import design_model, predict_states
+from workbook.partII.experiments.creep_margin import deficit_bound, eps_cap, eps_rule, linear_miss, margin_row, velocity_deficit
+from workbook.partII.lp.model import design_model, predict_states
 
 
 @pytest.fixture(scope="module")

@@ -232,7 +232,7 @@ def test_modal_propagation_matches_expm(params, which):
 
 
 def test_modal_scalar_functional_matches_states(params):
-    from workbook.partII.flows import flows
+    from workbook.partII.exact.flows import flows
     pl = params.plant(k=0.9 * params.k)
     pf = flows(pl)
     r = np.array([0.3, -0.2, 0.1, 0.5])
@@ -262,8 +262,8 @@ def test_rigid_body_mode_is_exact(params):
 
 
 def test_critically_damped_plant_falls_back_to_expm(params):
-    from workbook.partII.flows import flows
-    from workbook.partII.modal import ExpmFlow
+    from workbook.partII.exact.flows import flows
+    from workbook.partII.exact.modal import ExpmFlow
     c2 = 2 * np.sqrt(params.k * params.J2)          # mass 2 alone critically damped: stick F defective
     pl = params.plant(c2=c2)
     assert isinstance(flows(pl).by_mode[STICK], ExpmFlow)
@@ -278,8 +278,8 @@ def test_critically_damped_plant_falls_back_to_expm(params):
 
 
 def test_expm_fallback_agrees_with_the_modal_flow(params):
-    from workbook.partII.flows import flows
-    from workbook.partII.modal import ExpmFlow
+    from workbook.partII.exact.flows import flows
+    from workbook.partII.exact.modal import ExpmFlow
     pl = params.plant(beta=1e-4, c1=2e-5, c2=1e-5)
     rng = np.random.default_rng(3)
     for mode, A, B in ((SLIP_POS, pl.A, pl.B), (STICK, pl.A_stick, np.zeros(4))):
@@ -295,7 +295,7 @@ def test_expm_fallback_agrees_with_the_modal_flow(params):
 
 
 def test_nominal_path_uses_no_matrix_exponential(params, monkeypatch):
-    import workbook.partII.modal as modal
+    import workbook.partII.exact.modal as modal
     from workbook.partII import verify_profile
 
     def boom(*a, **k):

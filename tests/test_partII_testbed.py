@@ -9,13 +9,13 @@ import pytest
 from workbook.core.errors import ParameterError, ParameterTypeError
 from workbook.partII import (decimate, load_two_mass, min_time, papwc_pulse, rigid_pulse_displacement,
                              simulate_stickslip, verify_profile)
-from workbook.partII.feedback import PulseFeedback, PulseLoop
-from workbook.partII.feedback_runs import corrected_run, feedback_experiments
-from workbook.partII.mip import MIPProblem, analytic_min_time, mip_feasible, mip_min_time, simulate_coulomb
-from workbook.partII.pulse_sizing import plan_pulse, pulse_displacement, pulse_stop, resolution
-from workbook.partII.testbed import (ENCODER_RESOLUTION, JITTER_POOL, RunDraw, RunPlant, Variation, draw_run,
+from workbook.partII.experiments.feedback import PulseFeedback, PulseLoop
+from workbook.partII.experiments.feedback_runs import corrected_run, feedback_experiments
+from workbook.partII.lp.mip import MIPProblem, analytic_min_time, mip_feasible, mip_min_time, simulate_coulomb
+from workbook.partII.experiments.pulse_sizing import plan_pulse, pulse_displacement, pulse_stop, resolution
+from workbook.partII.experiments.testbed import (ENCODER_RESOLUTION, JITTER_POOL, RunDraw, RunPlant, Variation, draw_run,
                                      virtual_experiments, virtual_run)
-from workbook.partII.testbed_study import compare_export, reference_run
+from workbook.partII.experiments.testbed_study import compare_export, reference_run
 from workbook.teaching.exercises import check
 from workbook.teaching.exercises.grading import EXERCISES, grade_values
 

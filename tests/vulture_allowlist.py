@@ -4,7 +4,7 @@ vulture reads this file as code: an attribute access here counts as a use. See
 ``tests/test_architecture.py::test_no_dead_code``.
 """
 from workbook.partII.params import TwoMassParameters
-from workbook.partII.verify import Verification
+from workbook.partII.lp.verify import Verification
 from workbook.viz.clips import Clip
 from workbook.viz.explorer_partI import PartIExplorer
 from workbook.viz.explorer_partII import PartIIExplorer

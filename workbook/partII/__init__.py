@@ -1,76 +1,64 @@
 """Part II: rest-to-rest motion of a two-mass system with friction by linear programming.
 
-R. Kased and T. Singh (University at Buffalo). Modules, one concept each:
+R. Kased and T. Singh (University at Buffalo). One module at the top and three
+sub-packages, one concept per module:
 
-- :mod:`~workbook.partII.params`       the parameter set (Table I, our reading)
-- :mod:`~workbook.partII.friction`     friction law (2) and its modes (slip+, slip-, stick); rigid-body PWC/PAPWC and the time bound
-- :mod:`~workbook.partII.plant`        the two-mass plant, eq. (1)
-- :mod:`~workbook.partII.modal`        closed-form (modal) flow of each mode, decomposed once per plant
-- :mod:`~workbook.partII.flows`        the flows of a plant's modes, cached, and its event functionals
-- :mod:`~workbook.partII.crossing`     event location and extrema on the closed-form flows
-- :mod:`~workbook.partII.stickslip`    exact event-driven stick-slip simulation and its result (segments, events)
-- :mod:`~workbook.partII.reference`    fine time stepping and energy: independent checks
-- :mod:`~workbook.partII.sensitivity`  sensitivity states w.r.t. k, eqs. (9)-(16)
-- :mod:`~workbook.partII.model`        ZOH design model, eqs. (3), (5)
-- :mod:`~workbook.partII.formulation`  the lifted form (4)-(7) and the sparse form
-- :mod:`~workbook.partII.lpsize`       the size of an LP before it is built (a budget)
-- :mod:`~workbook.partII.solvers`      the validated LP specification (LPSpec) and one LP, decided by its final-state miss
-- :mod:`~workbook.partII.search`       minimum time on N (Sec. II-A)
-- :mod:`~workbook.partII.verify`       a profile on the exact plant
-- :mod:`~workbook.partII.export`       decimation and CSV for a real-time loop
-- :mod:`~workbook.partII.studies`      stiffness sweeps, the readings of Table I
-- :mod:`~workbook.partII.testbed`      the seeded virtual testbed of the 25 experiments (Figs. 3-8): the assumed
-  run-to-run variation, the draw of one run's plant, its simulation
-- :mod:`~workbook.partII.testbed_study`  the paper's profiles on the testbed, the 5 ms export question
-- :mod:`~workbook.partII.pulse_sizing` PWC/PAPWC pulse sizing of the correction
-- :mod:`~workbook.partII.feedback`     equal-area pulses at measured stops of mass 1 (joining Part I)
-- :mod:`~workbook.partII.feedback_runs`  the correction on the virtual testbed
-- :mod:`~workbook.partII.mip`          mixed-integer benchmark (Driessen & Sadegh, example 1)
-- :mod:`~workbook.partII.margin`       braking and the creep margin: velocity deficit, eps rule and cap
+- :mod:`~workbook.partII.params`  the parameter set (Table I, our reading), the rest-to-rest target,
+  the model-error scenario
+- :mod:`workbook.partII.exact`  the exact stick-slip plant: friction law (2), plant (1), closed-form
+  flows, events, the simulation and the fine-step reference
+- :mod:`workbook.partII.lp`  the linear programme: design models, sensitivity states, the formulations,
+  the LP specification, one LP, the minimum-time search, the verification on the exact plant, the
+  profile's CSV, the mixed-integer benchmark
+- :mod:`workbook.partII.experiments`  what is done with the profiles: the virtual testbed of the 25
+  experiments, the feedback correction, stiffness sweeps and Table I readings, the creep margin
+
+Everything public is importable from ``workbook.partII``; each object also has
+its one home module in a sub-package (no module re-exports another's names).
 """
-from .export import decimate, read_profile_csv, write_profile_csv
-from .formulation import SPARSE_BLOCK, LiftedLP, lifted_lp
-from .friction import (MODE_NAMES, SLIP_NEG, SLIP_POS, STICK, FrictionLaw, RigidBound, papwc_pulse,
-                       pwc_pulse_width, rigid_body_min_time, rigid_pulse_displacement)
-from .model import DESIGNS, DesignModel, design_model, discretize, predict_states
 from .params import TwoMassParameters, load_two_mass, perturbed_plant, rest_target
-from .plant import TwoMassFriction
-from .reference import residual_vibration, simulate_timestepping
-from .search import MinTimeResult, min_time
-from .sensitivity import AugmentedModel, augmented_model, fc_sensitivity, sensitivity_matrices_paper
-from .solvers import (DEFAULT_SOLVERS, FAST_SOLVERS, MISS_FEASIBLE, MISS_INFEASIBLE, STATUSES, LPResult, LPSpec,
-                      installed_lp_solvers, solve_lp, solve_profile)
-from .stickslip import Event, StickSlipResult, simulate_stickslip
-from .studies import (StiffnessSweep, TableSweepRow, final_state_k_derivative, stiffness_sweep,
-                      table_I_readings, table_I_sweep)
-from .verify import Verification, pulse_summary, verify_profile
 
-__all__ = ["decimate", "read_profile_csv", "write_profile_csv", "SPARSE_BLOCK", "LiftedLP", "lifted_lp",
-           "FrictionLaw", "RigidBound", "papwc_pulse", "pwc_pulse_width", "rigid_body_min_time",
-           "rigid_pulse_displacement", "DESIGNS", "DesignModel", "design_model", "discretize",
-           "predict_states", "MODE_NAMES", "SLIP_NEG", "SLIP_POS", "STICK", "TwoMassParameters",
-           "perturbed_plant", "rest_target",
-           "load_two_mass", "TwoMassFriction", "residual_vibration", "simulate_timestepping",
-           "MinTimeResult", "min_time", "AugmentedModel", "augmented_model", "fc_sensitivity",
-           "sensitivity_matrices_paper", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE",
-           "MISS_INFEASIBLE", "STATUSES", "LPResult", "LPSpec", "solve_lp", "installed_lp_solvers", "solve_profile",
-           "Event",
-           "StickSlipResult", "simulate_stickslip", "StiffnessSweep", "TableSweepRow",
+# the exact plant
+from .exact.friction import (MODE_NAMES, SLIP_NEG, SLIP_POS, STICK, FrictionLaw, RigidBound, papwc_pulse,
+                             pwc_pulse_width, rigid_body_min_time, rigid_pulse_displacement)
+from .exact.plant import TwoMassFriction
+from .exact.stickslip import Event, StickSlipResult, simulate_stickslip
+from .exact.timestepping import residual_vibration, simulate_timestepping
+
+# the linear programme
+from .lp.formulation import SPARSE_BLOCK, LiftedLP, lifted_lp
+from .lp.mip import MIPProblem, MIPSolution, analytic_min_time, mip_feasible, mip_min_time, simulate_coulomb
+from .lp.model import DESIGNS, DesignModel, design_model, discretize, predict_states
+from .lp.profile_csv import decimate, read_profile_csv, write_profile_csv
+from .lp.search import MinTimeResult, min_time
+from .lp.sensitivity import AugmentedModel, augmented_model, fc_sensitivity, sensitivity_matrices_paper
+from .lp.solvers import (DEFAULT_SOLVERS, FAST_SOLVERS, MISS_FEASIBLE, MISS_INFEASIBLE, STATUSES, LPResult, LPSpec,
+                         installed_lp_solvers, solve_lp, solve_profile)
+from .lp.verify import Verification, pulse_summary, verify_profile
+
+# the experiments
+from .experiments.feedback import PulseFeedback, PulseLoop
+from .experiments.feedback_runs import CorrectedRun, FeedbackStudy, corrected_run, feedback_experiments
+from .experiments.pulse_sizing import plan_pulse, pulse_displacement, pulse_stop, resolution
+from .experiments.sweeps import (StiffnessSweep, TableSweepRow, final_state_k_derivative, stiffness_sweep,
+                                 table_I_readings, table_I_sweep)
+from .experiments.testbed import (ENCODER_RESOLUTION, Experiments, RunDraw, RunPlant, Variation, VirtualRun,
+                                  draw_run, virtual_experiments, virtual_run)
+from .experiments.testbed_study import PAPER_RESULTS, ExportComparison, compare_export, paper_profiles, reference_run
+
+__all__ = ["TwoMassParameters", "load_two_mass", "perturbed_plant", "rest_target",
+           "MODE_NAMES", "SLIP_NEG", "SLIP_POS", "STICK", "FrictionLaw", "RigidBound", "papwc_pulse",
+           "pwc_pulse_width", "rigid_body_min_time", "rigid_pulse_displacement", "TwoMassFriction", "Event",
+           "StickSlipResult", "simulate_stickslip", "residual_vibration", "simulate_timestepping",
+           "SPARSE_BLOCK", "LiftedLP", "lifted_lp", "MIPProblem", "MIPSolution", "analytic_min_time",
+           "mip_feasible", "mip_min_time", "simulate_coulomb", "DESIGNS", "DesignModel", "design_model",
+           "discretize", "predict_states", "decimate", "read_profile_csv", "write_profile_csv", "MinTimeResult",
+           "min_time", "AugmentedModel", "augmented_model", "fc_sensitivity", "sensitivity_matrices_paper",
+           "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE", "MISS_INFEASIBLE", "STATUSES", "LPResult", "LPSpec",
+           "installed_lp_solvers", "solve_lp", "solve_profile", "Verification", "pulse_summary", "verify_profile",
+           "PulseFeedback", "PulseLoop", "CorrectedRun", "FeedbackStudy", "corrected_run", "feedback_experiments",
+           "plan_pulse", "pulse_displacement", "pulse_stop", "resolution", "StiffnessSweep", "TableSweepRow",
            "final_state_k_derivative", "stiffness_sweep", "table_I_readings", "table_I_sweep",
-           "Verification", "pulse_summary", "verify_profile"]
-
-# Part II on the exact plant: virtual testbed (testbed, testbed_study), pulse correction (pulse_sizing,
-# feedback, feedback_runs), mixed-integer benchmark (mip)
-from .feedback import PulseFeedback, PulseLoop  # noqa: E402
-from .feedback_runs import CorrectedRun, FeedbackStudy, corrected_run, feedback_experiments  # noqa: E402
-from .mip import MIPProblem, MIPSolution, analytic_min_time, mip_feasible, mip_min_time, simulate_coulomb  # noqa: E402
-from .pulse_sizing import plan_pulse, pulse_displacement, pulse_stop, resolution  # noqa: E402
-from .testbed import (ENCODER_RESOLUTION, Experiments, RunDraw, RunPlant, Variation, VirtualRun,  # noqa: E402
-                      draw_run, virtual_experiments, virtual_run)
-from .testbed_study import PAPER_RESULTS, ExportComparison, compare_export, paper_profiles, reference_run  # noqa: E402
-
-__all__ += ["PulseFeedback", "PulseLoop", "CorrectedRun", "FeedbackStudy", "corrected_run", "feedback_experiments",
-            "MIPProblem", "MIPSolution", "analytic_min_time", "mip_feasible", "mip_min_time", "simulate_coulomb",
-            "plan_pulse", "pulse_displacement", "pulse_stop", "resolution", "ENCODER_RESOLUTION", "Experiments",
-            "RunDraw", "RunPlant", "Variation", "VirtualRun", "draw_run", "virtual_experiments", "virtual_run",
-            "PAPER_RESULTS", "ExportComparison", "compare_export", "paper_profiles", "reference_run"]
+           "ENCODER_RESOLUTION", "Experiments", "RunDraw", "RunPlant", "Variation", "VirtualRun", "draw_run",
+           "virtual_experiments", "virtual_run", "PAPER_RESULTS", "ExportComparison", "compare_export",
+           "paper_profiles", "reference_run"]

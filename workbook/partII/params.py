@@ -10,8 +10,8 @@ import numpy as np
 from ..core.errors import ParameterError
 from ..core.params import ParameterSet, load_parameters
 from ..core.validate import check_positive, check_range
-from .friction import FrictionLaw
-from .plant import TwoMassFriction
+from .exact.friction import FrictionLaw
+from .exact.plant import TwoMassFriction
 
 __all__ = ["TwoMassParameters", "load_two_mass", "rest_target", "perturbed_plant"]
 
@@ -134,7 +134,7 @@ def rest_target(x_f: float) -> np.ndarray:
     """The rest-to-rest target, eq. (6): both masses at ``x_f`` (rad), at rest, the spring relaxed.
 
     The one definition of the terminal state: the LP's final-state constraint
-    (:func:`~workbook.partII.model.design_model`), the verification on the
+    (:func:`~workbook.partII.lp.model.design_model`), the verification on the
     exact plant and the virtual testbed's errors all use it.
 
     Parameters

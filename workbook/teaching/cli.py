@@ -183,7 +183,7 @@ def _cmd_reproduce(args) -> int:
 
 def _cmd_lp(args) -> int:
     from ..partII import DEFAULT_SOLVERS, FAST_SOLVERS, decimate, load_two_mass, min_time, write_profile_csv
-    from ..partII.formulation import input_floor
+    from ..partII.lp.formulation import input_floor
     params = load_two_mass(args.params or "two_mass")
     T = args.T if args.T is not None else params.T
     to_stdout = args.out == "-"

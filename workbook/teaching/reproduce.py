@@ -214,7 +214,7 @@ def _partII_robustness(c: _Context) -> list[Record]:
 
 
 def _partII_braking_margin(c: _Context) -> list[Record]:
-    from ..partII.margin import eps_cap, eps_rule, margin_row
+    from ..partII.experiments.creep_margin import eps_cap, eps_rule, margin_row
     from ..partII import min_time, rigid_body_min_time
     p = c.params
     rb = c.get("braking", lambda: min_time(p, braking=True))
@@ -239,9 +239,9 @@ def _partII_braking_margin(c: _Context) -> list[Record]:
 
 
 def _partII_testbed(c: _Context) -> list[Record]:
-    from ..partII.feedback_runs import feedback_experiments
-    from ..partII.testbed_study import paper_profiles
-    from ..partII.mip import analytic_min_time, mip_min_time
+    from ..partII.experiments.feedback_runs import feedback_experiments
+    from ..partII.experiments.testbed_study import paper_profiles
+    from ..partII.lp.mip import analytic_min_time, mip_min_time
     prof = c.get("paper profiles", lambda: paper_profiles(c.params))
     u_loop, T_loop = prof["nominal"]
     st = feedback_experiments(c.params, u_loop, T_loop, n_runs=25, seed=0).summary()
@@ -294,7 +294,7 @@ ENTRIES: dict[str, Callable[[_Context], list[Record]]] = {
     "partII.interior": _partII_interior,
     "partII.robustness": _partII_robustness,
     "partII.braking_margin": _partII_braking_margin,
-    "partII.testbed": _partII_testbed,
+    "partII.experiments.testbed": _partII_testbed,
     "partI": _partI,
 }
 

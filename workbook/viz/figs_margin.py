@@ -1,7 +1,7 @@
 """Figures of notebook 16: braking, the velocity deficit and the creep-margin trade-off (Part II).
 
 Plotting functions take result objects of :mod:`workbook.partII` (``MinTimeResult``,
-:class:`~workbook.partII.margin.MarginRow`) and an optional ``ax``/``axes``;
+:class:`~workbook.partII.experiments.creep_margin.MarginRow`) and an optional ``ax``/``axes``;
 they return the Figure. Every simulation is of the virtual two-mass model
 (no hardware).
 """
@@ -63,7 +63,7 @@ def plot_deficit(params, N: int, T: float | None = None, ax=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
-    from ..partII.margin import deficit_bound, velocity_deficit
+    from ..partII.experiments.creep_margin import deficit_bound, velocity_deficit
     fig, ax = new_figure(ax=ax)
     T = params.T if T is None else T
     t = T * np.arange(N + 1)
@@ -85,7 +85,7 @@ def plot_margin_study(studies: dict, rel_fc: float = 0.01, axes=None):
     Parameters
     ----------
     studies : dict
-        ``{label: list of MarginRow}`` (:func:`~workbook.partII.margin.margin_sweep`).
+        ``{label: list of MarginRow}`` (:func:`~workbook.partII.experiments.creep_margin.margin_sweep`).
     rel_fc : float
         Relative friction error of the lower panel (one of the studied errors).
     axes : sequence of two matplotlib.axes.Axes, optional
@@ -175,7 +175,7 @@ def fig_creep_tradeoff(ax=None):
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
     """
     from ..partII import load_two_mass
-    from ..partII.margin import margin_sweep
+    from ..partII.experiments.creep_margin import margin_sweep
     p = load_two_mass()
     grid = np.geomspace(1e-4, 0.3, 7)
     studies = {"interior point": margin_sweep(p, grid),

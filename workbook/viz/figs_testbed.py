@@ -2,8 +2,8 @@
 
 Every testbed figure is a simulation (no hardware): its title says
 "virtual testbed (simulation)". Plotting functions take result objects of
-:mod:`workbook.partII.testbed`, :mod:`workbook.partII.feedback_runs` and
-:mod:`workbook.partII.mip` and return the Figure.
+:mod:`workbook.partII.experiments.testbed`, :mod:`workbook.partII.experiments.feedback_runs` and
+:mod:`workbook.partII.lp.mip` and return the Figure.
 """
 from __future__ import annotations
 
@@ -283,9 +283,9 @@ def plot_mip(sol, sim, analytic, ax=None):
     ----------
     sol : MIPSolution
     sim : ndarray, shape (2, N + 1)
-        :func:`~workbook.partII.mip.simulate_coulomb` of ``sol.u``.
+        :func:`~workbook.partII.lp.mip.simulate_coulomb` of ``sol.u``.
     analytic : tuple
-        :func:`~workbook.partII.mip.analytic_min_time`.
+        :func:`~workbook.partII.lp.mip.analytic_min_time`.
     ax : pair of Axes, optional
 
     Returns
@@ -316,8 +316,8 @@ def plot_mip(sol, sim, analytic, ax=None):
 @lru_cache(maxsize=1)
 def _default_experiments():
     from ..partII import load_two_mass
-    from ..partII.testbed import virtual_experiments
-    from ..partII.testbed_study import paper_profiles
+    from ..partII.experiments.testbed import virtual_experiments
+    from ..partII.experiments.testbed_study import paper_profiles
     p = load_two_mass()
     prof = paper_profiles(p)
     return virtual_experiments(p, {"nominal": prof["nominal"], "robust": prof["robust"]})

@@ -16,7 +16,7 @@ from ...core.errors import ParameterError, ParameterTypeError
 from ...core.validate import check_finite_array
 from ...partII import (PulseFeedback, analytic_min_time, decimate, feedback_experiments, load_two_mass, min_time,
                        plan_pulse, verify_profile)
-from ...partII.testbed import JITTER_POOL, RunDraw, Variation, draw_run, virtual_run
+from ...partII.experiments.testbed import JITTER_POOL, RunDraw, Variation, draw_run, virtual_run
 from .grading import Verdict, exercise, grade_values
 
 __all__: list[str] = []
@@ -34,7 +34,7 @@ def _fine_profile(p, u_fine):
 # -- notebook 14 ---------------------------------------------------------------------------------
 
 @exercise("14.1", _NB14, "compute", unattempted=_NONE, solution=(
-    _NOM + "from workbook.partII.testbed import Variation, draw_run, virtual_run\n"
+    _NOM + "from workbook.partII.experiments.testbed import Variation, draw_run, virtual_run\n"
     "run = virtual_run(p, decimate(u, 5), 0.005, draw_run(Variation.none(), 0, 0), 0.5)\n"
     "answer_14_1 = run.spring_torque(p.k).max()"))
 def _ex_14_1(answer, u_fine=None, params=None) -> Verdict:
@@ -51,7 +51,7 @@ def _ex_14_1(answer, u_fine=None, params=None) -> Verdict:
 
 
 @exercise("14.2", _NB14, "predict", points=2, unattempted=_NONE, solution=(
-    _NOM + "import numpy as np\nfrom workbook.partII.testbed import JITTER_POOL, RunDraw, virtual_run\n"
+    _NOM + "import numpy as np\nfrom workbook.partII.experiments.testbed import JITTER_POOL, RunDraw, virtual_run\n"
     "more_friction = RunDraw(0, 1.05, 0.0, 0.0, 1.0, np.zeros(JITTER_POOL))   # fc, fs * 1.05 only\n"
     "answer_14_2 = virtual_run(p, u, p.T, more_friction, 0.5).final_error"))
 def _ex_14_2(answer, u_fine=None, params=None) -> Verdict:
@@ -92,7 +92,7 @@ def _ex_14_3(answer, u_fine=None, params=None) -> Verdict:
 # -- notebook 15 ---------------------------------------------------------------------------------
 
 @exercise("15.1", _NB15, "compute", unattempted=_NONE, solution=(
-    "from workbook.partII import load_two_mass\nfrom workbook.partII.pulse_sizing import plan_pulse\n"
+    "from workbook.partII import load_two_mass\nfrom workbook.partII.experiments.pulse_sizing import plan_pulse\n"
     "n, U, _ = plan_pulse(0.02, 0.0, load_two_mass(), 0.005, sizing='rigid')\n"
     "answer_15_1 = (n * 0.005, U)"))
 def _ex_15_1(answer, params=None) -> Verdict:
@@ -107,7 +107,7 @@ def _ex_15_1(answer, params=None) -> Verdict:
 
 
 @exercise("15.2", _NB15, "predict", points=2, unattempted=_NONE, solution=(
-    "from workbook.partII.mip import analytic_min_time\nanswer_15_2 = analytic_min_time()[0]"))
+    "from workbook.partII.lp.mip import analytic_min_time\nanswer_15_2 = analytic_min_time()[0]"))
 def _ex_15_2(answer) -> Verdict:
     """The analytic minimum time (s) of Driessen & Sadegh's first example, eq. (M3)."""
     return grade_values("15.2", answer, analytic_min_time()[0], "s", "stop at full reverse input, then "

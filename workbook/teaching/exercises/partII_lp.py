@@ -18,7 +18,7 @@ from ...partII import (FAST_SOLVERS, decimate, design_model, discretize, fc_sens
                        min_time, papwc_pulse, perturbed_plant, predict_states, rigid_body_min_time,
                        rigid_pulse_displacement, sensitivity_matrices_paper, simulate_stickslip, stiffness_sweep,
                        verify_profile)
-from ...partII.margin import SURVIVE_FACTOR, eps_cap, exact_misses, linear_miss
+from ...partII.experiments.creep_margin import SURVIVE_FACTOR, eps_cap, exact_misses, linear_miss
 from .grading import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
 
 __all__: list[str] = []
@@ -334,7 +334,7 @@ def _ex_11_4(answer):
 
 
 @exercise("11.5", _NB["11"], "design", unattempted=_NONE["11.5"], solution=(
-    "from workbook.partII.margin import eps_rule\n"
+    "from workbook.partII.experiments.creep_margin import eps_rule\n"
     "p = load_two_mass()\n"
     "N = min_time(p, design='robust', solvers=FAST_SOLVERS).N\n"
     "answer_11_5 = eps_rule(p, 1e-3 * p.fc, N)"))

@@ -1,6 +1,6 @@
 """The graders of notebook 16 (exercises ``"16.1"`` ... ``"16.3"``): braking and the creep margin.
 
-Each checker computes its reference from the package (:mod:`workbook.partII.margin`,
+Each checker computes its reference from the package (:mod:`workbook.partII.experiments.creep_margin`,
 :func:`~workbook.partII.rigid_body_min_time`) when the answer is given (a
 ``None`` answer is *not attempted* at once), returns a
 :class:`~workbook.teaching.exercises.grading.Verdict` and takes the parameters as the
@@ -11,14 +11,15 @@ from __future__ import annotations
 from ...core.errors import ParameterError, ParameterTypeError
 from ...partII import load_two_mass, min_time
 from ...partII import rigid_body_min_time
-from ...partII.margin import exact_misses, margin_row
+from ...partII.experiments.creep_margin import exact_misses, margin_row
 from .grading import Verdict, exercise, grade_values, parse_number
 
 __all__: list[str] = []
 
 _NB = "16_creep_margin_and_braking"
 _NONE = "replace None by your answer and run the cell again"
-_P = "from workbook.partII import load_two_mass, min_time, margin, formulation\np = load_two_mass()\n"
+_P = ("from workbook.partII import load_two_mass, min_time, rigid_body_min_time\n"
+      "from workbook.partII.experiments import creep_margin as margin\np = load_two_mass()\n")
 
 
 @exercise("16.1", _NB, "compute", unattempted=_NONE, solution=(

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.validate import check_int, check_positive
+from ...core.validate import check_int, check_positive
 from .lpsize import SPARSE_BLOCK
 from .model import DesignModel, predict_states
 
@@ -229,7 +229,7 @@ def build_problem(spec, N: int):
     Parameters
     ----------
     spec : LPSpec
-        The LP family (:class:`~workbook.partII.solvers.LPSpec`, validated when
+        The LP family (:class:`~workbook.partII.lp.solvers.LPSpec`, validated when
         made): design model, form, block, ``eps_velocity`` (numerical zero of
         eq. (7), rad/s), ``eps_torque`` (margin of the first input above
         stiction, N m) and ``braking`` (bounds ``-Umax <= u <= Umax`` instead

@@ -54,8 +54,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError, SolverError
-from ..core.validate import check_finite_array, check_int, check_positive
+from ...core.errors import ParameterError, SolverError
+from ...core.validate import check_finite_array, check_int, check_positive
 from .solvers import silence_highs_banner
 
 __all__ = ["MIPProblem", "analytic_min_time", "simulate_coulomb", "MIPSolution", "mip_feasible",

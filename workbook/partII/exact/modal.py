@@ -28,7 +28,7 @@ elementwise products (no matrix exponential, no multi-threaded BLAS call).
 A plant whose ``F`` is (nearly) defective, e.g. a critically damped
 oscillator, has an ill-conditioned eigenbasis; its flows fall back to the
 matrix exponential of the augmented matrix (:class:`ExpmFlow`: exact, slower). The flows of a plant are built and
-cached in :mod:`workbook.partII.flows`.
+cached in :mod:`workbook.partII.exact.flows`.
 """
 from __future__ import annotations
 
@@ -82,7 +82,7 @@ def _terms_scalar(lam: complex, tau: float, need_t2: bool):
 
 
 def _dot4(r, x, r0: float) -> float:
-    """``r . x + r0`` in Python floats, in the order of :func:`workbook.partII.crossing` (bit-identical)."""
+    """``r . x + r0`` in Python floats, in the order of :func:`workbook.partII.exact.crossing` (bit-identical)."""
     (r_0, r_1, r_2, r_3), (a, b, c, d) = [float(v) for v in r], [float(v) for v in x]
     return r_0 * a + r_1 * b + r_2 * c + r_3 * d + r0
 

@@ -20,10 +20,10 @@ from typing import Callable
 
 import numpy as np
 
-from ..core.errors import ParameterError, SolverError
-from ..core.validate import check_int, check_positive
+from ...core.errors import ParameterError, SolverError
+from ...core.validate import check_int, check_positive
 from .formulation import SPARSE_BLOCK
-from .params import TwoMassParameters, load_two_mass
+from ..params import TwoMassParameters, load_two_mass
 from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, solve_lp
 
 __all__ = ["DEFAULT_TIME_BUDGET", "LPRecord", "MinTimeResult", "min_time"]
@@ -305,10 +305,10 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     or below the rigid-body bound); it takes fewer LPs (6 instead of 9 at
     ``T = 1 ms``).
 
-    The arguments that define the LPs make one :class:`~workbook.partII.solvers.LPSpec`,
+    The arguments that define the LPs make one :class:`~workbook.partII.lp.solvers.LPSpec`,
     checked once (a ``coarse_T`` search uses it at ``coarse_T``,
-    :meth:`~workbook.partII.solvers.LPSpec.at`); every LP of the search is
-    solved from it (:func:`~workbook.partII.solvers.solve_lp`) with nothing re-checked.
+    :meth:`~workbook.partII.lp.solvers.LPSpec.at`); every LP of the search is
+    solved from it (:func:`~workbook.partII.lp.solvers.solve_lp`) with nothing re-checked.
 
     Parameters
     ----------

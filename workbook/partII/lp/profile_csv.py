@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
-from ..core.files import atomic_write
-from ..core.validate import check_finite_array, check_int, check_positive
+from ...core.errors import ParameterError, ParameterTypeError
+from ...core.files import atomic_write
+from ...core.validate import check_finite_array, check_int, check_positive
 
 __all__ = ["decimate", "profile_csv_text", "write_profile_csv", "read_profile_csv", "sidecar_path"]
 

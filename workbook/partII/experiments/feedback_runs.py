@@ -1,8 +1,8 @@
-"""The pulse correction of :mod:`~workbook.partII.feedback` on the virtual testbed.
+"""The pulse correction of :mod:`~workbook.partII.experiments.feedback` on the virtual testbed.
 
 A corrected run is the LP profile on a drawn plant
-(:class:`~workbook.partII.testbed.RunPlant`, friction at the state, jittered
-hold), then the loop :class:`~workbook.partII.feedback.PulseLoop` at the
+(:class:`~workbook.partII.experiments.testbed.RunPlant`, friction at the state, jittered
+hold), then the loop :class:`~workbook.partII.experiments.feedback.PulseLoop` at the
 5 ms loop rate: its pulses are more input samples, the state carried over.
 The same run without correction gives the open-loop error.
 """
@@ -13,12 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
-from ..core.validate import check_finite_array, check_int, check_positive
+from ...core.errors import ParameterError, ParameterTypeError
+from ...core.validate import check_finite_array, check_int, check_positive
 from .feedback import PulseFeedback, PulseLoop
-from .params import TwoMassParameters
-from .reference import residual_vibration
-from .stickslip import simulate_stickslip
+from ..params import TwoMassParameters
+from ..exact.timestepping import residual_vibration
+from ..exact.stickslip import simulate_stickslip
 from .testbed import RunPlant, Variation, draw_run
 
 __all__ = ["CorrectedRun", "corrected_run", "FeedbackStudy", "feedback_experiments"]
@@ -128,7 +128,7 @@ def corrected_run(params: TwoMassParameters, u, T: float, draw, feedback: PulseF
     T : float
         Loop sampling time (s).
     draw : RunDraw
-        The realised plant (:func:`~workbook.partII.testbed.draw_run`).
+        The realised plant (:func:`~workbook.partII.experiments.testbed.draw_run`).
     feedback : PulseFeedback, optional
         Default :class:`PulseFeedback`.
     variation : Variation, optional
@@ -230,7 +230,7 @@ def feedback_experiments(params: TwoMassParameters, u, T: float, n_runs: int = 2
         Seed of the series (run ``i`` uses ``[seed, i]``).
     feedback : PulseFeedback, optional
     variation : Variation, optional
-        Default :class:`~workbook.partII.testbed.Variation`.
+        Default :class:`~workbook.partII.experiments.testbed.Variation`.
     progress : callable, optional
         ``progress(done, total, run)`` after every run.
 

@@ -5,15 +5,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError, SolverError
-from ..core.validate import check_finite_array
-from .friction import rigid_body_min_time
-from .model import discretize, predict_states
-from .params import TwoMassParameters, load_two_mass
-from .reference import residual_vibration
-from .search import min_time
-from .solvers import FAST_SOLVERS
-from .stickslip import simulate_stickslip
+from ...core.errors import ParameterError, SolverError
+from ...core.validate import check_finite_array
+from ..exact.friction import rigid_body_min_time
+from ..lp.model import discretize, predict_states
+from ..params import TwoMassParameters, load_two_mass
+from ..exact.timestepping import residual_vibration
+from ..lp.search import min_time
+from ..lp.solvers import FAST_SOLVERS
+from ..exact.stickslip import simulate_stickslip
 
 __all__ = ["StiffnessSweep", "stiffness_sweep", "TableSweepRow", "table_I_readings", "table_I_sweep", "final_state_k_derivative"]
 

@@ -7,7 +7,7 @@ velocity zero crossing (a *stop* of mass 1, control (ii) of Part I) kick
 towards the target with a weight sized from the measured error; under the
 actuator limit the impulse becomes a pulse of equal effect (Part I's
 "modulated pulses", Part II's PWC/PAPWC), sized by
-:func:`~workbook.partII.pulse_sizing.plan_pulse` (eqs. (F1)-(F2)).
+:func:`~workbook.partII.experiments.pulse_sizing.plan_pulse` (eqs. (F1)-(F2)).
 
 The flexible mode needs two more rules (:class:`PulseLoop`):
 
@@ -31,9 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError
-from ..core.validate import check_int, check_positive
-from .params import TwoMassParameters
+from ...core.errors import ParameterError
+from ...core.validate import check_int, check_positive
+from ..params import TwoMassParameters
 from .pulse_sizing import plan_pulse, resolution
 from .testbed import ENCODER_RESOLUTION
 

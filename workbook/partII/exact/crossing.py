@@ -1,4 +1,4 @@
-"""Event location and extrema on the closed-form flows of :mod:`workbook.partII.modal`.
+"""Event location and extrema on the closed-form flows of :mod:`workbook.partII.exact.modal`.
 
 Every event of the stick-slip motion is the zero of an affine function of
 the state, ``g(x) = r . x + r0`` (Part II, friction law (2)): ``omega1 = 0``
@@ -16,7 +16,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from ..core.errors import SimulationError
+from ...core.errors import SimulationError
 
 __all__ = ["first_crossing", "n_sub", "segment_minimum"]
 

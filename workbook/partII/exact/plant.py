@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from ..core.plant import Plant
-from ..core.validate import check_finite_array, check_positive
+from ...core.plant import Plant
+from ...core.validate import check_finite_array, check_positive
 from .flows import flows
 from .friction import STICK, FrictionLaw
 from .stickslip import simulate_stickslip

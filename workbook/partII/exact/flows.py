@@ -1,7 +1,7 @@
 """The flows of a plant's modes, cached per parameter set, and the functionals of its events.
 
 :func:`flows` builds (once per set of mechanical parameters) the closed-form
-flows of :mod:`workbook.partII.modal` for the slip and stick modes of eq. (1)
+flows of :mod:`workbook.partII.exact.modal` for the slip and stick modes of eq. (1)
 and the affine functionals of the state that the events of friction law (2)
 are zeros of (``omega1``, ``u_sum``, and their time derivatives).
 """

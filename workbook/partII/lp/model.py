@@ -5,9 +5,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError
-from ..core.validate import check_finite_array, check_positive
-from .params import TwoMassParameters, rest_target
+from ...core.errors import ParameterError
+from ...core.validate import check_finite_array, check_positive
+from ..params import TwoMassParameters, rest_target
 from .sensitivity import augmented_model
 
 __all__ = ["DESIGNS", "discretize", "predict_states", "DesignModel", "design_model", "continuous_model",

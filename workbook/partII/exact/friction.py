@@ -17,10 +17,10 @@ spring). The paper writes ``u_sum > f_s`` in the second case; it must be
 :class:`FrictionLaw` is the one source of this law: its modes (slip+, slip-,
 stick), the drive of each mode, break-away, what happens when mass 1 stops,
 and the break-away levels that the stuck mode's events are zeros of. The
-exact simulator (:mod:`~workbook.partII.stickslip`), the plant's right-hand
-side and modes (:mod:`~workbook.partII.plant`), the flows and the simulation
+exact simulator (:mod:`~workbook.partII.exact.stickslip`), the plant's right-hand
+side and modes (:mod:`~workbook.partII.exact.plant`), the flows and the simulation
 result all ask it; only the fine-step reference
-(:func:`~workbook.partII.reference.simulate_timestepping`) codes the law inline,
+(:func:`~workbook.partII.exact.timestepping.simulate_timestepping`) codes the law inline,
 on purpose, as the independent check. The LP's model is the slip+ mode
 throughout (friction ``+fc``: :meth:`FrictionLaw.drive` of ``SLIP_POS``).
 
@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError
-from ..core.validate import check_positive, finite_result
+from ...core.errors import ParameterError
+from ...core.validate import check_positive, finite_result
 
 __all__ = ["SLIP_POS", "SLIP_NEG", "STICK", "MODE_NAMES", "FrictionLaw", "rigid_pulse_displacement",
            "pwc_pulse_width", "papwc_pulse", "RigidBound", "rigid_body_min_time", "bang_bound"]

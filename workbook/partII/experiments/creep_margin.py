@@ -27,13 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.validate import check_positive
-from .formulation import input_floor
-from .model import design_model
-from .params import TwoMassParameters
-from .search import min_time
-from .sensitivity import fc_sensitivity
-from .verify import verify_profile
+from ...core.validate import check_positive
+from ..lp.formulation import input_floor
+from ..lp.model import design_model
+from ..params import TwoMassParameters
+from ..lp.search import min_time
+from ..lp.sensitivity import fc_sensitivity
+from ..lp.verify import verify_profile
 
 __all__ = ["SAFETY", "SURVIVE_FACTOR", "FC_ERRORS", "K_ERRORS", "velocity_deficit", "deficit_bound",
            "eps_rule", "eps_cap", "linear_miss", "MarginRow", "exact_misses", "margin_row", "margin_sweep"]

@@ -4,7 +4,7 @@
 the number of samples ``N``, checked when it is made; :func:`solve_lp`
 decides one LP of a specification and re-checks nothing.
 :func:`solve_profile` is the convenience for one LP (it makes the spec);
-the minimum-time search (:func:`~workbook.partII.search.min_time`) makes
+the minimum-time search (:func:`~workbook.partII.lp.search.min_time`) makes
 one spec and solves all its LPs with it.
 """
 from __future__ import annotations
@@ -17,13 +17,13 @@ from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
-from ..core.validate import check_int, check_positive
+from ...core.errors import ParameterError, ParameterTypeError
+from ...core.validate import check_int, check_positive
 from .formulation import SPARSE_BLOCK, build_problem, input_floor
-from .friction import RigidBound, bang_bound
+from ..exact.friction import RigidBound, bang_bound
 from .lpsize import LPSize, problem_size
 from .model import DESIGNS, DesignModel, build_design_model, continuous_model, predict_states
-from .params import TwoMassParameters
+from ..params import TwoMassParameters
 
 __all__ = ["silence_highs_banner", "STATUSES", "SOLVER_NAMES", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE",
            "MISS_INFEASIBLE", "MAX_NONZEROS", "FORMS", "LPSpec", "LPResult", "installed_lp_solvers", "solve_lp",
@@ -55,7 +55,7 @@ FAST_SOLVERS = ("CLARABEL", "HIGHS-ipm")
 #: between the LP is undecided (status ``unknown``).
 MISS_FEASIBLE, MISS_INFEASIBLE = 1e-8, 1e-7
 #: Largest constraint matrix (nonzeros) that :func:`solve_profile` builds by
-#: default: about 800 MB (see :data:`~workbook.partII.lpsize.BYTES_PER_NONZERO`),
+#: default: about 800 MB (see :data:`~workbook.partII.lp.lpsize.BYTES_PER_NONZERO`),
 #: N of about 110,000 samples in the sparse form, 2000 in the lifted form.
 MAX_NONZEROS = 2_000_000
 
@@ -69,7 +69,7 @@ class LPSpec:
     ``eps_velocity`` from the parameter set) and the discrete design model
     is built. Nothing that takes a spec checks these again:
     :func:`solve_lp` decides one LP of it, the search
-    (:func:`~workbook.partII.search.min_time`) all of its LPs.
+    (:func:`~workbook.partII.lp.search.min_time`) all of its LPs.
 
     Parameters
     ----------
@@ -203,7 +203,7 @@ class LPSpec:
         return build_design_model(self.params, self.design, T, self.x_f, self._plant)
 
     def size(self, N: int) -> LPSize:
-        """Size of the LP at ``N`` samples before it is built (:func:`~workbook.partII.lpsize.problem_size`).
+        """Size of the LP at ``N`` samples before it is built (:func:`~workbook.partII.lp.lpsize.problem_size`).
 
         Parameters
         ----------
@@ -222,7 +222,7 @@ class LPSpec:
         Returns
         -------
         RigidBound
-            See :func:`~workbook.partII.friction.rigid_body_min_time`.
+            See :func:`~workbook.partII.exact.friction.rigid_body_min_time`.
 
         Raises
         ------
@@ -461,7 +461,7 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     eps_torque : float
         Margin of the first input above stiction (N m), default 0.
     model : DesignModel, optional
-        The discrete model (default: :func:`~workbook.partII.model.design_model`
+        The discrete model (default: :func:`~workbook.partII.lp.model.design_model`
         of ``params``, ``T``, ``design``); when given, its own ``T`` and
         design are used and the arguments ``T`` and ``design`` are ignored.
     block : int

@@ -1,4 +1,4 @@
-"""Pulse sizing for the correction of :mod:`~workbook.partII.feedback`: PWC/PAPWC on mass 1.
+"""Pulse sizing for the correction of :mod:`~workbook.partII.experiments.feedback`: PWC/PAPWC on mass 1.
 
 Mass 1 at rest, its spring torque ``tau`` (measured by the two encoders,
 along the motion) taken as constant during the short motion, friction
@@ -22,10 +22,10 @@ from __future__ import annotations
 import math
 
 
-from ..core.errors import ParameterError
-from ..core.roots import bracketed_root
-from ..core.validate import check_positive
-from .params import TwoMassParameters
+from ...core.errors import ParameterError
+from ...core.roots import bracketed_root
+from ...core.validate import check_positive
+from ..params import TwoMassParameters
 
 __all__ = ["pulse_displacement", "pulse_stop", "plan_pulse", "resolution"]
 

@@ -33,10 +33,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
-from ..core.validate import check_finite_array, check_int, check_names, check_positive
-from .params import TwoMassParameters, perturbed_plant, rest_target
-from .stickslip import simulate_stickslip
+from ...core.errors import ParameterError, ParameterTypeError
+from ...core.validate import check_finite_array, check_int, check_names, check_positive
+from ..params import TwoMassParameters, perturbed_plant, rest_target
+from ..exact.stickslip import simulate_stickslip
 
 __all__ = ["ENCODER_RESOLUTION", "JITTER_POOL", "Variation", "RunDraw", "VirtualRun", "Experiments",
            "draw_run", "RunPlant", "virtual_run", "virtual_experiments"]

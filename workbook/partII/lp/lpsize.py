@@ -65,7 +65,7 @@ def problem_size(n: int, N: int, form: str = "sparse", block: int = SPARSE_BLOCK
 
     Plain arithmetic on values that are valid already: the states of a design
     model, a number of samples checked at the edge and the form and block of
-    an :class:`~workbook.partII.solvers.LPSpec` (its :meth:`~workbook.partII.solvers.LPSpec.size`
+    an :class:`~workbook.partII.lp.solvers.LPSpec` (its :meth:`~workbook.partII.lp.solvers.LPSpec.size`
     is the usual way in). Nothing is re-checked here.
 
     Parameters

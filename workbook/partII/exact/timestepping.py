@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ..core.validate import check_finite_array, check_positive
+from ...core.validate import check_finite_array, check_positive
 
 __all__ = ["simulate_timestepping", "residual_vibration"]
 
@@ -14,7 +14,9 @@ def simulate_timestepping(plant, u, T: float, dt: float, x0=None,
                           t_final: float | None = None, v_zero: float | None = None):
     """Fine-step reference: fixed-step integration with a Karnopp stick band.
 
-    An independent, deliberately simple check of :func:`simulate_stickslip`:
+    An independent, deliberately simple check of :func:`simulate_stickslip`. It
+    codes friction law (2) inline, on purpose, not through
+    :class:`~workbook.partII.exact.friction.FrictionLaw`, so that it checks that law too:
     symplectic Euler steps of ``dt`` seconds; mass 1 is held at rest while
     ``|omega1| < v_zero`` and ``|u_sum| <= fs``, and a step that would
     reverse its motion while ``|u_sum| <= fs`` stops it instead. Accurate to

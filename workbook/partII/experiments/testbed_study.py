@@ -13,13 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError
-from ..core.validate import check_finite_array, check_int, check_positive
-from .export import decimate
-from .params import TwoMassParameters
-from .reference import simulate_timestepping
+from ...core.errors import ParameterError
+from ...core.validate import check_finite_array, check_int, check_positive
+from ..lp.profile_csv import decimate
+from ..params import TwoMassParameters
+from ..exact.timestepping import simulate_timestepping
 from .testbed import RunPlant
-from .verify import verify_profile
+from ..lp.verify import verify_profile
 
 __all__ = ["PAPER_RESULTS", "paper_profiles", "ExportComparison", "compare_export", "reference_run"]
 
@@ -49,7 +49,7 @@ def paper_profiles(params: TwoMassParameters, M: int = 5, **min_time_kw) -> dict
         ``{"nominal": (u, M T), "robust": (u, M T)}`` and, under ``"results"``,
         the two :class:`~workbook.partII.MinTimeResult`.
     """
-    from .search import min_time
+    from ..lp.search import min_time
     M = check_int(M, "M", 1)
     res = {d: min_time(params, d, **min_time_kw) for d in ("nominal", "robust")}
     out = {d: (decimate(r.u, M), M * r.T) for d, r in res.items()}
@@ -111,7 +111,7 @@ def reference_run(params: TwoMassParameters, run, T: float, dt: float = 5e-6) ->
     """Re-run a virtual experiment with an independent integrator (fine time stepping).
 
     The same per-sample friction and hold lengths as the testbed
-    (:class:`~workbook.partII.testbed.RunPlant`), but every sample integrated
+    (:class:`~workbook.partII.experiments.testbed.RunPlant`), but every sample integrated
     by :func:`~workbook.partII.simulate_timestepping` (symplectic Euler with a
     Karnopp stick band, ``O(dt)``) instead of the event-driven simulator.
 

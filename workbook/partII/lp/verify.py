@@ -5,12 +5,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.validate import check_finite_array, check_positive
-from .params import TwoMassParameters, rest_target
-from .flows import flows
-from .friction import SLIP_NEG, SLIP_POS
-from .reference import residual_vibration
-from .stickslip import StickSlipResult, simulate_stickslip
+from ...core.validate import check_finite_array, check_positive
+from ..params import TwoMassParameters, rest_target
+from ..exact.flows import flows
+from ..exact.friction import SLIP_NEG, SLIP_POS
+from ..exact.timestepping import residual_vibration
+from ..exact.stickslip import StickSlipResult, simulate_stickslip
 
 __all__ = ["Verification", "interior_min_velocity1", "verify_profile", "pulse_summary"]
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError
+from ...core.errors import ParameterError
 
 
 __all__ = ["AugmentedModel", "augmented_model", "sensitivity_matrices_paper",

@@ -1,6 +1,6 @@
 """Exact stick-slip simulation of the two-mass system with friction (Part II, eq. (1)-(2)).
 
-The plant (:class:`workbook.partII.plant.TwoMassFriction`) has the states::
+The plant (:class:`workbook.partII.exact.plant.TwoMassFriction`) has the states::
 
     x = (theta1, theta2, omega1, omega2)     rad, rad, rad/s, rad/s
 
@@ -12,11 +12,11 @@ input: the motion is split into modes
 * ``SLIP_NEG`` (-1): ``omega1 < 0``, friction ``-fc``: linear, eq. (1) with ``u + fc``;
 * ``STICK`` (0): ``omega1 = 0``, mass 1 held while ``|u_sum| <= fs`` (eq. (2)): mass 2 oscillates;
 
-each advanced in closed form (:mod:`workbook.partII.modal`: the modal
+each advanced in closed form (:mod:`workbook.partII.exact.modal`: the modal
 decomposition of each mode, computed once per plant). Events (``omega1``
 reaching zero, breakaway when ``|u_sum|`` exceeds ``fs``) are bracketed on a
 sub-grid of 1/16 period and located with Brent's method on the closed-form
-scalar function to machine precision (:mod:`workbook.partII.crossing`); a
+scalar function to machine precision (:mod:`workbook.partII.exact.crossing`); a
 mode starting at an event does not re-detect it. The result keeps every
 segment, so the state at any time is available exactly
 (:meth:`StickSlipResult.evaluate`): a :class:`StickSlipResult` keeps every
@@ -31,9 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError, SimulationError
-from ..core.result import TimeResponse
-from ..core.validate import check_finite_array, check_positive
+from ...core.errors import ParameterError, ParameterTypeError, SimulationError
+from ...core.result import TimeResponse
+from ...core.validate import check_finite_array, check_positive
 from .crossing import first_crossing, n_sub, segment_minimum
 from .flows import flows
 from .friction import MODE_NAMES, SLIP_NEG, SLIP_POS, STICK
