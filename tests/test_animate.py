@@ -52,7 +52,7 @@ def test_display_mode_argument_env_and_errors(monkeypatch):
     monkeypatch.delenv(animate.ENV_VAR, raising=False)
     monkeypatch.delenv("CI", raising=False)
     assert animate.display_mode() == "static"          # the default everywhere (hub, Binder, Colab)
-    from workbook.viz.clips import display_choice
+    from workbook.viz.scenes.clips import display_choice
     assert "default" in display_choice()[1]
     monkeypatch.setenv(animate.ENV_VAR, "live")
     assert animate.display_mode() == "live" and animate.ENV_VAR in display_choice()[1]

@@ -14,7 +14,7 @@ teaching       everything
 
 Imports inside functions count as well (a lazy import is still a dependency).
 The one allowed exception is the plot hand-off of ``TimeResponse.plot``
-(core -> viz.response, in the style of python-control's ``TimeResponseData.plot``).
+(core -> viz.figures.response, in the style of python-control's ``TimeResponseData.plot``).
 """
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ ALLOWED = {"core": {"core"}, "partI": {"core", "partI"}, "partII": {"core", "par
            "teaching": {"core", "partI", "partII", "viz", "teaching"},
            "": {"core", "partI", "partII", "viz", "teaching", ""}}
 #: (importing module, imported module): allowed upward edges, with the reason.
-EXCEPTIONS = {("workbook.core.result", "workbook.viz.response"):
+EXCEPTIONS = {("workbook.core.result", "workbook.viz.figures.response"):
               "TimeResponse.plot hands off to the plot module (lazy import inside the method)"}
 MAX_LINES = 400          # lines of code, docstrings and comments not counted
 MAX_COMPLEXITY = 20
@@ -140,8 +140,8 @@ def test_no_import_cycles(graph):
 def test_graph_sees_known_edges(graph):
     """The parser resolves relative imports (guards against a test that checks nothing)."""
     assert "workbook.core.validate" in graph["workbook.partII.params"]
-    assert "workbook.partII" in graph["workbook.viz.figs_partII"] or any(
-        d.startswith("workbook.partII.") for d in graph["workbook.viz.figs_partII"])
+    assert "workbook.partII" in graph["workbook.viz.figures.figs_partII"] or any(
+        d.startswith("workbook.partII.") for d in graph["workbook.viz.figures.figs_partII"])
     assert "workbook.teaching.cli" in graph["workbook.__main__"]
 
 

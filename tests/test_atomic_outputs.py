@@ -130,7 +130,7 @@ def test_full_disk_during_profile_export_keeps_the_old_file(tmp_path, monkeypatc
 
 
 def test_clip_export_failing_midway_keeps_the_old_clip(tmp_path, monkeypatch):
-    from workbook.viz.clips import Clip, Recorder
+    from workbook.viz.scenes.clips import Clip, Recorder
     import workbook.core.files as files
     target = tmp_path / "clip.html"
     target.write_text("<html>old clip</html>")

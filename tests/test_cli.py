@@ -36,7 +36,7 @@ def test_every_registered_figure_has_labelled_axes():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from workbook.viz.export import registry
+    from workbook.viz.figures.export import registry
     for key, (func, caption) in registry().items():
         if not key.startswith("partI"):
             continue

@@ -6,7 +6,7 @@ import pytest
 from PIL import Image
 
 from workbook.viz import PartIExplorer
-from workbook.viz.limits import sticky_limits as _sticky_limits
+from workbook.viz.explorers.limits import sticky_limits as _sticky_limits
 
 
 def _pixels(explorer):
@@ -104,7 +104,7 @@ def test_partI_figure_displays_as_png_with_the_moving_artists():
         inline = _png_pixels(data["image/png"])                 # cropped to the tight bounding box
         assert abs(inline.shape[0] - widget.shape[0]) < 40 and abs(inline.shape[1] - widget.shape[1]) < 40
         from matplotlib.colors import to_rgb
-        from workbook.viz.style import COLORS
+        from workbook.viz.figures.style import COLORS
         trajectory = np.round(255 * np.array(to_rgb(COLORS["main"])))   # the moving lines' colour
         assert (np.abs(inline - trajectory).sum(axis=2) < 40).sum() > 500
     finally:

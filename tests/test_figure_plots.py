@@ -8,9 +8,9 @@ import matplotlib.pyplot as plt
 import pytest
 
 from workbook.partI import DampedMass, ImpulseLaw, simulate_ideal
-from workbook.viz import plots_partI
-from workbook.viz.export import registry
-from workbook.viz.style import FigurePlot
+from workbook.viz.figures import plots_partI
+from workbook.viz.figures.export import registry
+from workbook.viz.figures.style import FigurePlot
 
 
 def test_plot_into_a_given_axes_returns_only_its_own_artists():
@@ -29,9 +29,9 @@ def test_plot_into_a_given_axes_returns_only_its_own_artists():
 
 def test_every_public_figure_function_accepts_ax():
     import importlib
-    for name in ("figs_partI", "figs_axis", "figs_partI_extra", "figs_partII", "figs_testbed", "figs_margin",
-                 "plots_partI"):
-        mod = importlib.import_module(f"workbook.viz.{name}")
+    for name in ("figs_partI", "figs_linear_axis", "figs_partI_extra", "figs_partI_studies", "figs_partII",
+                 "figs_testbed", "figs_creep_margin", "plots_partI"):
+        mod = importlib.import_module(f"workbook.viz.figures.{name}")
         for fname in mod.__all__:
             f = getattr(mod, fname)
             if callable(f) and (fname.startswith(("plot_", "fig")) or fname in ("design_region", "threshold_effect")):
@@ -56,7 +56,7 @@ def test_plot_helpers_take_ax(name):
 
 def test_multi_panel_figures_draw_into_given_axes_and_refuse_a_wrong_count():
     from workbook.core.errors import ParameterError
-    from workbook.viz.style import new_figure
+    from workbook.viz.figures.style import new_figure
     res = simulate_ideal(DampedMass(10.0), ImpulseLaw(0.7, 20.0), [-0.3, 2.0], 1.0)
     fig, axes = plt.subplots(2, 1)
     plot = plots_partI.plot_time_response(res, axes=axes)
@@ -68,7 +68,7 @@ def test_multi_panel_figures_draw_into_given_axes_and_refuse_a_wrong_count():
 
 
 def test_regimes_draws_one_phase_plane_per_run_with_its_jumps():
-    from workbook.viz.figs_partI import plot_regimes
+    from workbook.viz.figures.figs_partI import plot_regimes
     runs = {f"beta = {b:g} 1/s": simulate_ideal(DampedMass(30.0), ImpulseLaw(0.75, b, v_stop=1e-6, x_deadband=1e-3),
                                                 [-0.3, 0.0], 2.0) for b in (8.0, 20.0)}
     fig, axes = plt.subplots(1, 2)
@@ -85,7 +85,7 @@ def test_regimes_draws_one_phase_plane_per_run_with_its_jumps():
 
 
 def test_ideal_vs_sampled_titles_carry_the_measured_ratio_and_the_rate():
-    from workbook.viz.figs_partI import fig_ideal_vs_sampled
+    from workbook.viz.figures.figs_partI import fig_ideal_vs_sampled
     plot = fig_ideal_vs_sampled()
     left, right = plot.axes
     assert "grows by ρ = 2.4 per cycle" in left.get_title()    # the notebook's design: rho = 0.8 * 3
@@ -97,7 +97,7 @@ def test_ideal_vs_sampled_titles_carry_the_measured_ratio_and_the_rate():
 def test_stiffness_models_draws_each_profile_on_each_model_on_a_log_scale():
     import numpy as np
     from workbook.partII.experiments.sweeps import StiffnessSweep
-    from workbook.viz.figs_partII import plot_stiffness_models
+    from workbook.viz.figures.figs_partII import plot_stiffness_models
     e = np.array([-0.1, 0.0, 0.1])
     sweeps = {m: StiffnessSweep(e, {"nominal": np.array([1e-2, 0.0, 1e-2]), "robust": np.array([1e-3, 0.0, 1e-3])},
                                 {}, m) for m in ("exact", "slip+")}

@@ -10,8 +10,8 @@ matplotlib.use("Agg")
 from workbook.core.errors import ParameterError  # noqa: E402
 from workbook.teaching.book import list_notebooks  # noqa: E402
 from workbook.teaching.cli import main  # noqa: E402
-from workbook.viz import export as ex  # noqa: E402
-from workbook.viz.style import COLORS, STYLES, palette_distance  # noqa: E402
+from workbook.viz.figures import export as ex  # noqa: E402
+from workbook.viz.figures.style import COLORS, STYLES, palette_distance  # noqa: E402
 
 FAST = ["partI_fig01", "partI_fig04", "partII_friction_law"]
 

@@ -70,7 +70,7 @@ HTTP_TIMEOUT = 20
 #: Run in every kernel after its notebook: the kernel is this environment's Python, shows
 #: recorded (static) clips instead of starting meshcat servers, and uses the inline backend.
 PROBE = ("import os, sys\n"
-         "from workbook.viz.clips import display_mode\n"
+         "from workbook.viz.scenes.clips import display_mode\n"
          "assert display_mode() == 'static', display_mode()\n"
          f"assert os.path.realpath(sys.prefix) == {os.path.realpath(sys.prefix)!r}, sys.prefix\n"
          "import matplotlib\n"

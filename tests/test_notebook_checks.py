@@ -106,7 +106,7 @@ def test_live_clips_each_show_their_own_scene(monkeypatch):
     import base64
     import umsgpack
     from workbook.viz import partI_clip, server_processes, show
-    from workbook.viz.clips import live_servers, stop_live_clips
+    from workbook.viz.scenes.clips import live_servers, stop_live_clips
     monkeypatch.setenv("WORKBOOK_ANIMATION_MODE", "live")
     ideal, sampled = partI_clip("ideal"), partI_clip("sampled")
     try:

@@ -260,8 +260,8 @@ def test_figures_say_virtual_testbed(params, nominal):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from workbook.viz import figs_testbed as ft
-    from workbook.viz.registry import REGISTRY
+    from workbook.viz.figures import figs_testbed as ft
+    from workbook.viz.figures.registry import REGISTRY
     assert {"partII_fig03", "partII_fig04", "partII_fig05", "partII_fig06", "partII_fig07_08"} <= set(REGISTRY)
     ex = virtual_experiments(params, {"nominal": (nominal[1], 0.005)}, n_runs=3, t_after=0.2)
     st = feedback_experiments(params, nominal[1], 0.005, n_runs=2)

@@ -339,6 +339,6 @@ def test_docstrings_of_the_new_modules():
     sys.modules["_docs"] = docs          # its dataclasses look their module up
     spec.loader.exec_module(docs)
     mods = [(f"workbook.partI.{m}", importlib.import_module(f"workbook.partI.{m}"), None) for m in MODULES]
-    mods.append(("workbook.viz.figs_partI_extra", importlib.import_module("workbook.viz.figs_partI_extra"), None))
+    mods.append(("workbook.viz.figures.figs_partI_extra", importlib.import_module("workbook.viz.figures.figs_partI_extra"), None))
     found = docs.offenders(mods)
     assert not found, "\n".join(found)

@@ -5,10 +5,10 @@ vulture reads this file as code: an attribute access here counts as a use. See
 """
 from workbook.partII.params import TwoMassParameters
 from workbook.partII.lp.verify import Verification
-from workbook.viz.clips import Clip
-from workbook.viz.explorer_partI import PartIExplorer
-from workbook.viz.explorer_partII import PartIIExplorer
-from workbook.viz.response import ResponsePlot
+from workbook.viz.scenes.clips import Clip
+from workbook.viz.explorers.explorer_partI import PartIExplorer
+from workbook.viz.explorers.explorer_partII import PartIIExplorer
+from workbook.viz.figures.response import ResponsePlot
 
 # Jupyter display hooks: called by IPython when the object is the value of a cell.
 Clip._repr_html_

@@ -5,7 +5,7 @@ times ``t`` and states ``x`` there, its events, and how to evaluate the
 trajectory at any time in between. Figures and scenes use only this
 interface, so any simulator's result can be drawn by any of them:
 :meth:`TimeResponse.dense` gives a plotting grid, :meth:`TimeResponse.plot`
-hands off to :func:`workbook.viz.response.plot_response`.
+hands off to :func:`workbook.viz.figures.response.plot_response`.
 """
 from __future__ import annotations
 
@@ -186,17 +186,17 @@ class TimeResponse:
 
     # -- plotting
     def plot(self, **kwargs):
-        """Plot every state over time (hands off to :func:`workbook.viz.response.plot_response`).
+        """Plot every state over time (hands off to :func:`workbook.viz.figures.response.plot_response`).
 
         Parameters
         ----------
         **kwargs
-            Passed to :func:`workbook.viz.response.plot_response` (e.g. ``axes=``, ``label=``).
+            Passed to :func:`workbook.viz.figures.response.plot_response` (e.g. ``axes=``, ``label=``).
 
         Returns
         -------
         ResponsePlot
             The figure, the axes and the line artists.
         """
-        from ..viz.response import plot_response  # the plot hand-off (allowed upward import)
+        from ..viz.figures.response import plot_response  # the plot hand-off (allowed upward import)
         return plot_response(self, **kwargs)

@@ -77,7 +77,7 @@ def _out_dir(path: str) -> Path:
 def _cmd_figures(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
-    from ..viz.export import check_export, export, figure_table
+    from ..viz.figures.export import check_export, export, figure_table
     formats, keys, style, dpi = check_export(_names(args.format, "--format") or ["png"],
                                              _names(args.only, "--only"), args.style, args.dpi)
     if args.list:
@@ -92,7 +92,7 @@ def _cmd_figures(args) -> int:
 def _cmd_animations(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
-    from ..viz.clip_registry import export_clips
+    from ..viz.scenes.clip_registry import export_clips
     out = _out_dir(args.out)
     paths = export_clips(out, names=_names(args.only, "--only"))
     print(f"wrote {len(paths)} clips to {args.out}")

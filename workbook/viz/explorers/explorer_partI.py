@@ -5,9 +5,9 @@ the initial state and the dead band / stop threshold of the impulse law and
 shows, together, the phase plane, the time response, the impulse count and
 the admissible alpha-beta region with the current design marked.
 
-Drawing. The figure (:func:`workbook.viz.explorer_figure.explorer_figure`,
+Drawing. The figure (:func:`workbook.viz.explorers.explorer_figure.explorer_figure`,
 Agg, no pyplot) is drawn once with the plotting helpers of
-:mod:`workbook.viz.figs_partI`. Everything that a slider moves
+:mod:`workbook.viz.figures.figs_partI`. Everything that a slider moves
 (trajectories, impulse markers, dead band, design marker) is an *animated*
 artist: a slider change re-simulates, moves those artists (``set_data``),
 pastes the cached background (axes, ticks, labels, design region) and draws
@@ -32,13 +32,13 @@ import time
 
 import numpy as np
 
-from ..core.validate import check_finite_array, check_positive, check_range
+from ...core.validate import check_finite_array, check_positive, check_range
 from .explorer_figure import explorer_figure, freeze_layout, panel_cells, redraw_cells, render_png
-from .style import COLORS, STYLE
+from ..figures.style import COLORS, STYLE
 from .limits import nice_step, sticky_limits
-from ..partI import beta_interval, example_run
-from ..partI.example import RUN_KINDS
-from ..core.errors import ParameterError
+from ...partI import beta_interval, example_run
+from ...partI.example import RUN_KINDS
+from ...core.errors import ParameterError
 
 __all__ = ["PartIExplorer"]
 
@@ -152,7 +152,7 @@ class PartIExplorer:
     def _build_figure(self):
         import matplotlib
 
-        from .figs_partI import plot_phase, plot_time_response
+        from ..figures.figs_partI import plot_phase, plot_time_response
         p = self.params
         with matplotlib.rc_context(STYLE):
             fig = explorer_figure((10.0, 6.2), 82)
@@ -197,7 +197,7 @@ class PartIExplorer:
         redrawn only when the beta axis must grow or shrink: its top snaps to
         round values.
         """
-        from .figs_partI import plot_design_region
+        from ..figures.figs_partI import plot_design_region
         p = self.params
         ax = self._axes["region"]
         want = max(3 * p["D_max"], 1.1 * p["beta"])

@@ -1,6 +1,6 @@
 """Export registered figures for slides and papers (``python -m workbook figures``).
 
-Every figure is drawn in an export style of :data:`~workbook.viz.style.STYLES`
+Every figure is drawn in an export style of :data:`~workbook.viz.figures.style.STYLES`
 (``notebook``, ``paper`` or ``slides``) and written as PNG, PDF and/or SVG.
 The files are byte-reproducible (no creation dates, no software tag, a fixed
 SVG hash salt) and written atomically: each is saved to a temporary file in the
@@ -17,14 +17,14 @@ from typing import Callable
 
 import matplotlib
 
-from ..core.errors import ParameterError
-from ..core.files import atomic_path
-from ..core.validate import check_names
-from . import figs_axis, figs_margin, figs_partI, figs_partI_extra, figs_partII, figs_testbed  # they register figures
+from ...core.errors import ParameterError
+from ...core.files import atomic_path
+from ...core.validate import check_names
+from . import figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_extra, figs_partII, figs_testbed  # they register figures
 from .registry import REGISTRY
 from .style import STYLES, use_style
 
-del figs_axis, figs_margin, figs_partI, figs_partI_extra, figs_partII, figs_testbed  # (only the registrations are needed; keeps pyflakes quiet)
+del figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_extra, figs_partII, figs_testbed  # (only the registrations are needed; keeps pyflakes quiet)
 
 __all__ = ["FORMATS", "FIGURE_NOTEBOOKS", "registry", "check_export", "export", "export_notebook",
            "figure_table"]
@@ -127,7 +127,7 @@ def export(out: str | Path, formats=("png",), keys=None, style: str = "notebook"
     keys : sequence of str, optional
         Figure keys (default: all registered).
     style : {"notebook", "paper", "slides"}
-        Export style (:data:`~workbook.viz.style.STYLES`): sizes, fonts and line widths.
+        Export style (:data:`~workbook.viz.figures.style.STYLES`): sizes, fonts and line widths.
     dpi : float, optional
         Resolution of PNG files (default: the style's ``savefig.dpi``).
     verbose : bool
@@ -227,7 +227,7 @@ def figure_table(notebooks: dict | None = None, fmt: str = "png") -> str:
         One row per registered figure, in notebook order.
     """
     if notebooks is None:
-        folder = Path(__file__).resolve().parents[2] / "notebooks"
+        folder = Path(__file__).resolve().parents[3] / "notebooks"
         notebooks = {p.name[:2]: p.name for p in sorted(folder.glob("[0-9][0-9]_*.ipynb"))}
     rows = ["| Paper figure | File | Notebook | Caption |", "| --- | --- | --- | --- |"]
     reg = registry()

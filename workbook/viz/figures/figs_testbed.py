@@ -38,7 +38,7 @@ def plot_extreme_runs(ex, design, axes=None, fig_no=""):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.6), ax=axes)
     rank = ex.ranking(design)
@@ -89,7 +89,7 @@ def plot_boxplots(ex, design, axes=None, every=0.05, fig_no="", inset_until=0.2)
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 6.0), ax=axes)
     t, X = ex.states(design)
@@ -125,7 +125,7 @@ def plot_spring_torque(ex, designs=None, ax=None, fig_no="Figs. 7-8"):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     colors = [COLORS["main"], COLORS["second"], COLORS["third"], COLORS["impulse_ii"]]
@@ -157,7 +157,7 @@ def plot_final_errors(ex, designs=None, ax=None, paper=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     names = designs or list(ex.runs)
@@ -189,7 +189,7 @@ def plot_export(cmp, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     for ver, name, c in ((cmp.decimated, "1 ms LP, every 5th sample", COLORS["second"]),
@@ -221,7 +221,7 @@ def plot_corrected_run(run, x_f, axes=None, title=""):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0), ax=axes)
     axes[0].plot(run.t, run.x[0], color=COLORS["main"], label="theta1")
@@ -257,7 +257,7 @@ def plot_feedback_spread(study, ax=None, band=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     eo, ec = study.open_errors, study.final_errors
@@ -291,7 +291,7 @@ def plot_mip(sol, sim, analytic, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0), ax=ax)
     t = sol.h * np.arange(sol.N + 1)
@@ -315,9 +315,9 @@ def plot_mip(sol, sim, analytic, ax=None):
 
 @lru_cache(maxsize=1)
 def _default_experiments():
-    from ..partII import load_two_mass
-    from ..partII.experiments.testbed import virtual_experiments
-    from ..partII.experiments.testbed_study import paper_profiles
+    from ...partII import load_two_mass
+    from ...partII.experiments.testbed import virtual_experiments
+    from ...partII.experiments.testbed_study import paper_profiles
     p = load_two_mass()
     prof = paper_profiles(p)
     return virtual_experiments(p, {"nominal": prof["nominal"], "robust": prof["robust"]})

@@ -2,15 +2,15 @@
 
 Each takes result objects of :mod:`workbook.partI` or :mod:`workbook.core.sampled`
 and an optional ``ax`` (``axes`` for several panels) to draw into, and
-returns the Figure. The registered figures of :mod:`workbook.viz.figs_partI`
+returns the Figure. The registered figures of :mod:`workbook.viz.figures.figs_partI`
 are built from them (that module re-exports them).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..core.validate import check_positive
-from ..partI import DampedMass, beta_for_cycle_ratio, beta_interval
+from ...core.validate import check_positive
+from ...partI import DampedMass, beta_for_cycle_ratio, beta_interval
 from .style import COLORS, figure_function, new_figure
 
 __all__ = ["plot_phase", "plot_time_response", "plot_impulses", "plot_free_motion",
@@ -43,7 +43,7 @@ def plot_phase(result, ax=None, label=None, color=None, mark_impulses=True, **kw
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     t, x = result.dense(4000)
@@ -81,7 +81,7 @@ def plot_time_response(result, axes=None, label=None, color=None, **kw):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
         The figure of ``axes[0]``.
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 4.8), ax=axes)
@@ -114,7 +114,7 @@ def plot_impulses(result, ax=None, label=None, color=None, offset: float = 0.0):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     ev = result.events
@@ -150,7 +150,7 @@ def plot_free_motion(plant: DampedMass, x0, n_traj: int = 7, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     x0 = plant.check_state(x0)
@@ -201,7 +201,7 @@ def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int 
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     alpha = np.linspace(0.501, 0.999, n)
@@ -248,7 +248,7 @@ def plot_jump_map(results, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     for i, (label, res) in enumerate(results):

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 
-from ..core.validate import check_positive
+from ...core.validate import check_positive
 from .clips import Recorder
 from .meshcat_server import import_meshcat
-from .style import COLORS
-from ..core.errors import ParameterError
+from ..figures.style import COLORS
+from ...core.errors import ParameterError
 
 __all__ = ["hex_color", "translation", "label_texture", "text_label", "setup_view", "segment_material", "polyline", "show_at", "scene_args", "new_recording", "visibility_keyframes", "LANE_COLORS", "TURN_Y_TO_X"]
 
@@ -59,7 +59,7 @@ def label_texture(mc, text: str, color: str = "#000000"):
     Parameters
     ----------
     mc : module
-        The meshcat module (:func:`~workbook.viz.meshcat_server.import_meshcat`).
+        The meshcat module (:func:`~workbook.viz.scenes.meshcat_server.import_meshcat`).
     text : str
         The text, centred on a white 4 x 1 inch image at 96 dpi.
     color : str

@@ -6,12 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
-from ..core.result import TimeResponse
+from ...core.errors import ParameterError, ParameterTypeError
+from ...core.result import TimeResponse
 from .clips import Clip
-from ..core.validate import check_positive
+from ...core.validate import check_positive
 from .geometry import (hex_color, translation, text_label, setup_view, segment_material, polyline, show_at, scene_args, new_recording, visibility_keyframes, LANE_COLORS)
-from .style import COLORS
+from ..figures.style import COLORS
 
 
 def _partI_path(result, t_end: float, n: int = 2000):
@@ -221,9 +221,9 @@ def partI_clip(kind: str = "ideal") -> Clip:
     Clip
         Named ``partI_rail_<kind>``, played 8 (ideal) or 40 (sampled) times slower.
     """
-    from ..partI import numerical_example
-    from ..partI import SampledImpulseController, simulate_ideal
-    from ..core.sampled import simulate_sampled
+    from ...partI import numerical_example
+    from ...partI import SampledImpulseController, simulate_ideal
+    from ...core.sampled import simulate_sampled
     if kind not in ("ideal", "sampled"):
         raise ParameterError(f"kind must be 'ideal' or 'sampled', got {kind!r}")
     ex = numerical_example()

@@ -34,9 +34,9 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..core.files import atomic_write
+from ...core.files import atomic_write
 from .meshcat_server import ENV_VAR, MeshcatServer, import_meshcat
-from ..core.errors import ParameterError
+from ...core.errors import ParameterError
 
 __all__ = ["MODES", "display_choice", "display_mode", "Recorder", "Clip", "show", "live_servers", "stop_live_clips"]
 

@@ -11,7 +11,7 @@ dies without running any of these, by the server itself: it polls its parent
 process and exits when the parent is gone. Stopping kills the subprocess
 (meshcat's own ``Visualizer.close()`` raises ``AttributeError`` in 0.3.2).
 
-Run as ``python -m workbook.viz.meshcat_server --workbook-meshcat-server ZMQ_PORT WEB_PORT PARENT_PID`` (what
+Run as ``python -m workbook.viz.scenes.meshcat_server --workbook-meshcat-server ZMQ_PORT WEB_PORT PARENT_PID`` (what
 :meth:`MeshcatServer.start` does), the module is the server process itself.
 """
 from __future__ import annotations
@@ -27,7 +27,7 @@ import time
 import warnings
 from pathlib import Path
 
-from ..core.validate import check_positive
+from ...core.validate import check_positive
 
 __all__ = ["ENV_VAR", "MeshcatServer", "get_server", "shutdown_server", "server_processes", "import_meshcat"]
 

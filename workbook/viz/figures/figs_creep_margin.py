@@ -31,7 +31,7 @@ def plot_braking(results: dict, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0), ax=axes)
     for (label, r), col in zip(results.items(), _LINE_COLORS):
@@ -61,9 +61,9 @@ def plot_deficit(params, N: int, T: float | None = None, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    from ..partII.experiments.creep_margin import deficit_bound, velocity_deficit
+    from ...partII.experiments.creep_margin import deficit_bound, velocity_deficit
     fig, ax = new_figure(ax=ax)
     T = params.T if T is None else T
     t = T * np.arange(N + 1)
@@ -93,7 +93,7 @@ def plot_margin_study(studies: dict, rel_fc: float = 0.01, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.6), ax=axes)
     for (label, rows), col in zip(studies.items(), _LINE_COLORS):
@@ -124,7 +124,7 @@ def plot_tradeoff(studies: dict, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     for (label, rows), col in zip(studies.items(), _LINE_COLORS):
@@ -152,9 +152,9 @@ def fig_braking(axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    from ..partII import load_two_mass, min_time
+    from ...partII import load_two_mass, min_time
     p = load_two_mass()
     return plot_braking({"0 <= u <= Umax": min_time(p), "braking": min_time(p, braking=True)}, axes=axes)
 
@@ -172,10 +172,10 @@ def fig_creep_tradeoff(ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    from ..partII import load_two_mass
-    from ..partII.experiments.creep_margin import margin_sweep
+    from ...partII import load_two_mass
+    from ...partII.experiments.creep_margin import margin_sweep
     p = load_two_mass()
     grid = np.geomspace(1e-4, 0.3, 7)
     studies = {"interior point": margin_sweep(p, grid),

@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
-from ..core.result import TimeResponse
+from ...core.errors import ParameterError, ParameterTypeError
+from ...core.result import TimeResponse
 from .style import COLORS, new_figure
 
 __all__ = ["ResponsePlot", "plot_response"]

@@ -14,7 +14,7 @@ import itertools
 import matplotlib
 import numpy as np
 
-from ..core.errors import ParameterError
+from ...core.errors import ParameterError
 
 __all__ = ["STYLE", "STYLES", "COLORS", "new_figure", "use_style", "active_style", "simulate_cvd",
            "palette_distance"]

@@ -4,7 +4,7 @@
 with their first-order fits (cf. Fig. 8); :func:`plot_pareto` the worst-case
 settling time against the worst-case input of
 :func:`workbook.partI.robust_study.run_study`. Both are re-exported by
-:mod:`workbook.viz.figs_partI_extra` (its registered ``fig_frf`` uses
+:mod:`workbook.viz.figures.figs_partI_extra` (its registered ``fig_frf`` uses
 :func:`plot_frf`).
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..partI import frf
+from ...partI import frf
 from .style import COLORS, figure_function, new_figure
 
 __all__ = ["plot_frf", "plot_pareto"]
@@ -40,7 +40,7 @@ def plot_frf(experiments, dt: float, paper=(22.15, 2.077e4), axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(3, 1, sharex=True, figsize=(7, 7), ax=axes)
     for (label, (f, H, coh, fit)), c in zip(experiments.items(), _CYCLE):
@@ -81,7 +81,7 @@ def plot_pareto(studies, titles=None, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     studies = [studies] if hasattr(studies, "tuned") else list(studies)
     if axes is None:

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..core.validate import check_names
-from .scene_axis import linear_axis_clip
+from ...core.validate import check_names
+from .scene_linear_axis import linear_axis_clip
 from .scene_partI import partI_clip
 from .scene_partII import partII_clip
 

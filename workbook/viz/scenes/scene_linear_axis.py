@@ -6,8 +6,8 @@ import numpy as np
 
 from .clips import Clip
 from .geometry import (hex_color, translation, text_label, setup_view, scene_args, new_recording, visibility_keyframes, LANE_COLORS, TURN_Y_TO_X)
-from .style import COLORS
-from ..core.errors import ParameterError
+from ..figures.style import COLORS
+from ...core.errors import ParameterError
 
 
 def linear_axis_scene(results, labels=None, slowdown: float = 10.0, fps: int = 30,
@@ -46,8 +46,8 @@ def linear_axis_scene(results, labels=None, slowdown: float = 10.0, fps: int = 3
     Clip
         The whole shortest run, played ``slowdown`` times slower.
     """
-    from ..partI import LinearAxis
-    from ..core.sampled import SampledResult
+    from ...partI import LinearAxis
+    from ...core.sampled import SampledResult
     results = list(results) if isinstance(results, (list, tuple)) else [results]
     if not 1 <= len(results) <= 4 or not all(isinstance(r, SampledResult) and isinstance(r.plant, LinearAxis)
                                              for r in results):
@@ -116,7 +116,7 @@ def linear_axis_clip(x0: float = -0.6, n_runs: int = 10, seed: int = 0) -> Clip:
         Named ``linear_axis``, ranked by :func:`workbook.partI.rank_runs`; the
         title states a gap magnification of 25x (the default of :func:`linear_axis_scene`).
     """
-    from ..partI import case_runs, load_linear_axis, rank_runs
+    from ...partI import case_runs, load_linear_axis, rank_runs
     p = load_linear_axis()
     ranked = rank_runs(case_runs(p, x0, n=n_runs, seed=seed))
     results, labels = [], []

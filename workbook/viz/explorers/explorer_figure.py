@@ -9,7 +9,7 @@ makes a figure that fixes both: it displays as ``image/png``
 (``_repr_png_``) and draws its animated artists in every full draw
 (``savefig``, display) except while an explorer caches its background.
 
-The blitting steps of the Part I explorer (:mod:`workbook.viz.explorer_partI`):
+The blitting steps of the Part I explorer (:mod:`workbook.viz.explorers.explorer_partI`):
 :func:`freeze_layout` (first full draw, layout frozen, axis labels pinned),
 :func:`panel_cells` (one grid cell per panel), :func:`redraw_cells` (only the
 panels whose limits changed) and :func:`render_png` (paste the background,

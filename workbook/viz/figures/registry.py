@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from typing import Callable
-from ..core.errors import ParameterError
+from ...core.errors import ParameterError
 
 __all__ = ["register", "REGISTRY"]
 

@@ -6,10 +6,10 @@ import math
 import numpy as np
 
 from .clips import Clip
-from ..core.validate import check_positive
+from ...core.validate import check_positive
 from .geometry import (hex_color, translation, text_label, setup_view, scene_args, new_recording, visibility_keyframes, LANE_COLORS, TURN_Y_TO_X)
-from .style import COLORS
-from ..core.errors import ParameterError
+from ..figures.style import COLORS
+from ...core.errors import ParameterError
 
 
 def _rot_x(angle: float) -> np.ndarray:
@@ -52,7 +52,7 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
     Clip
         The whole shortest simulation, played ``slowdown`` times slower.
     """
-    from ..partII import StickSlipResult
+    from ...partII import StickSlipResult
     results = list(results) if isinstance(results, (list, tuple)) else [results]
     sims = [getattr(r, "sim", r) for r in results]
     if not 1 <= len(sims) <= 4 or not all(isinstance(r, StickSlipResult) for r in sims):
@@ -117,8 +117,8 @@ def partII_clip(T: float = 0.005, t_after: float = 0.5) -> Clip:
         Named ``partII_disks``: the shipped parameters, :func:`~workbook.partII.min_time`
         of both designs (20 s per LP) verified by :func:`~workbook.partII.verify_profile`.
     """
-    from ..partII import min_time, verify_profile
-    from ..partII import load_two_mass
+    from ...partII import min_time, verify_profile
+    from ...partII import load_two_mass
     T = check_positive(T, "T")
     p = load_two_mass()
     runs, labels = [], []

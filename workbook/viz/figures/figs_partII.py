@@ -32,7 +32,7 @@ def plot_friction_law(law, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     v = np.linspace(-1, 1, 401)
@@ -69,7 +69,7 @@ def plot_stickslip(sim, axes=None, title="Exact stick-slip simulation (virtual t
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
         The figure of ``axes[0]``.
     """
     fig, axes = new_figure(3, 1, ax=axes, sharex=True, figsize=(6.4, 6.0))
@@ -111,7 +111,7 @@ def plot_profile(res, ax=None, label=None, color=None, title=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     t, u = (res.t, res.u) if hasattr(res, "u") else res
@@ -143,7 +143,7 @@ def plot_profiles(results, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax, figsize=(6.4, 5.0))
     colors = [COLORS["main"], COLORS["second"], COLORS["third"], COLORS["muted"], COLORS["impulse_ii"]]
@@ -175,7 +175,7 @@ def plot_verification(ver, axes=None, title="LP profile on the exact stick-slip 
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig = plot_stickslip(ver.sim, axes=axes, title=title)
     panels = fig.axes if axes is None else list(axes)
@@ -210,7 +210,7 @@ def plot_stiffness_models(sweeps, floor: float = 1e-9, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax, figsize=(7, 4))
     sweeps = list(sweeps.values()) if isinstance(sweeps, dict) else list(sweeps)
@@ -251,9 +251,9 @@ def plot_pwc(J, fc, Umax, T, displacements=None, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    from ..partII import papwc_pulse, pwc_pulse_width
+    from ...partII import papwc_pulse, pwc_pulse_width
     d = np.linspace(1e-3, 1.0, 200) if displacements is None else np.asarray(displacements)
     fig, ax = new_figure(ax=ax)
     w = [pwc_pulse_width(di, Umax, J, fc) * 1e3 for di in d]
@@ -287,7 +287,7 @@ def fig02a(res=None, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     res = _default_min_time("nominal") if res is None else res
     return plot_profile(res, ax=ax, title=f"Fig. 2(a): non-robust LP, t_f = {res.t_min:.3f} s")
@@ -309,7 +309,7 @@ def fig02b(res=None, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     res = _default_min_time("robust") if res is None else res
     return plot_profile(res, ax=ax, title=f"Fig. 2(b): robust LP, t_f = {res.t_min:.3f} s")
@@ -331,7 +331,7 @@ def plot_table_I_sweep(rows, paper: float = 0.572, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     y = np.arange(len(rows))
@@ -351,19 +351,19 @@ def plot_table_I_sweep(rows, paper: float = 0.572, ax=None):
 
 @lru_cache(maxsize=2)
 def _default_min_time(design: str):
-    from ..partII import FAST_SOLVERS, load_two_mass, min_time
+    from ...partII import FAST_SOLVERS, load_two_mass, min_time
     return min_time(load_two_mass(), design=design, solvers=FAST_SOLVERS)
 
 
 def _default_stickslip():
-    from ..partII import load_two_mass, simulate_stickslip
+    from ...partII import load_two_mass, simulate_stickslip
     p = load_two_mass()
     u = np.r_[np.full(60, p.Umax), np.zeros(200), np.full(30, 2e-3), np.zeros(300)]
     return plot_stickslip(simulate_stickslip(p.plant(), u, 1e-3, t_final=1.0))
 
 
 def _default_verification(decimation: int):
-    from ..partII import decimate, load_two_mass, verify_profile
+    from ...partII import decimate, load_two_mass, verify_profile
     res = _default_min_time("nominal")
     ver = verify_profile(load_two_mass(), decimate(res.u, decimation), decimation * res.T, t_after=1.0)
     return plot_verification(ver, title=f"{decimation} ms export on the exact simulation (virtual model)"
@@ -371,25 +371,25 @@ def _default_verification(decimation: int):
 
 
 def _default_stiffness_sweep():
-    from ..partII import load_two_mass, stiffness_sweep
+    from ...partII import load_two_mass, stiffness_sweep
     u = {d: _default_min_time(d).u for d in ("nominal", "robust")}
     e = np.unique(np.r_[np.linspace(-0.3, 0.3, 13), [-0.01, -0.003, -0.001, 0.001, 0.003, 0.01]])
     return plot_stiffness_models({m: stiffness_sweep(load_two_mass(), u, 1e-3, e, model=m) for m in ("exact", "slip+")})
 
 
 def _default_pwc():
-    from ..partII import load_two_mass
+    from ...partII import load_two_mass
     p = load_two_mass()
     return plot_pwc(p.J1 + p.J2, p.fc, p.Umax, 5e-3)
 
 
 def _default_table_sweep():
-    from ..partII import load_two_mass, table_I_sweep
+    from ...partII import load_two_mass, table_I_sweep
     return plot_table_I_sweep(table_I_sweep(load_two_mass()))
 
 
 def _default_friction_law():
-    from ..partII import load_two_mass
+    from ...partII import load_two_mass
     return plot_friction_law(load_two_mass().plant().friction)
 
 

@@ -36,7 +36,7 @@ def plot_free_motion(results, D: float, x0: float, v0: float, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     for i, r in enumerate(results):
@@ -71,7 +71,7 @@ def plot_ranked_runs(ranked: dict, backlash: float, axes=None, title: str = ""):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
         The figure of ``axes[0]``.
     """
     fig, axes = new_figure(2, 1, ax=axes, sharex=True, figsize=(6.4, 5.6)) if axes is None \
@@ -109,9 +109,9 @@ def fig09(n_runs: int = 10, seed: int = 0, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    from ..partI import draw_runs, free_motion, load_linear_axis
+    from ...partI import draw_runs, free_motion, load_linear_axis
     p = load_linear_axis()
     x0 = p.x0_list[0]
     runs = [free_motion(p, r, x0) for r in draw_runs(p, n_runs, seed)]
@@ -138,9 +138,9 @@ def fig10_11(n_runs: int = 10, seed: int = 0, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    from ..partI import case_runs, load_linear_axis, rank_runs
+    from ...partI import case_runs, load_linear_axis, rank_runs
     p = load_linear_axis()
     ranked = rank_runs(case_runs(p, p.x0_list[0], n=n_runs, seed=seed))
     return plot_ranked_runs(ranked, p.backlash, axes=axes,

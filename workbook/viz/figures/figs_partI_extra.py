@@ -4,7 +4,7 @@ Plotting functions take the rows or results that the study functions of
 :mod:`workbook.partI` return (so a notebook computes once, asserts, and
 draws); the registered ``fig_*`` functions build their data with the
 defaults of the ``partI_studies`` parameter set. :func:`plot_frf` and
-:func:`plot_pareto` live in :mod:`workbook.viz.figs_partI_studies` and are
+:func:`plot_pareto` live in :mod:`workbook.viz.figures.figs_partI_studies` and are
 re-exported here.
 """
 from __future__ import annotations
@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from ..partI import detection, frf, load_linear_axis, numerical_example, sampling
-from ..partI.studies import load_studies
+from ...partI import detection, frf, load_linear_axis, numerical_example, sampling
+from ...partI.studies import load_studies
 from .figs_partI_studies import _CYCLE, plot_frf, plot_pareto
 from .registry import register
 from .style import COLORS, figure_function, new_figure
@@ -47,7 +47,7 @@ def plot_pulse_study(rows, alpha: float, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
     for (D, rs), c in zip(_by(rows, "D").items(), _CYCLE):
@@ -91,7 +91,7 @@ def plot_orbit_ratio(rows, alpha: float, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     for (D, rs), c in zip(_by(rows, "D").items(), _CYCLE):
@@ -125,7 +125,7 @@ def plot_sampling_sweep(rows, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
     for (a, rs), c in zip(_by(rows, "alpha").items(), _CYCLE):
@@ -165,7 +165,7 @@ def plot_detector_rates(curves, sims, dt: float, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     for (name, (s, r)), c in zip(curves.items(), _CYCLE):
@@ -198,7 +198,7 @@ def plot_noise_sweep(rows, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
     for (name, rs), c in zip(_by(rows, "remedy").items(), _CYCLE):
@@ -237,7 +237,7 @@ def fig_pulses(alpha: float = 0.6, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     s = load_studies()
     rows = sampling.pulse_width_table(alpha, s.value("pulse_dampings"), s.value("pulse_widths"), 1e-4)
@@ -257,7 +257,7 @@ def fig_sampling(axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     return plot_sampling_sweep(sampling.sampling_sweep(load_studies().value("sampling_rates")), axes=axes)
 
@@ -277,7 +277,7 @@ def fig_detector(n: int = 20000, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     ex = numerical_example()
     h = load_studies().value("remedies")["hysteresis"]
@@ -306,9 +306,9 @@ def fig_frf(axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    from ..partI import LinearAxis
+    from ...partI import LinearAxis
     s, p = load_studies(), load_linear_axis()
     exps = {}
     for amp in s.value("frf_amplitudes"):

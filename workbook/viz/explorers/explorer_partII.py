@@ -6,9 +6,9 @@ import io
 
 import numpy as np
 
-from ..core.validate import check_positive
-from .style import COLORS, STYLE
-from ..core.errors import ParameterError, SolverError
+from ...core.validate import check_positive
+from ..figures.style import COLORS, STYLE
+from ...core.errors import ParameterError, SolverError
 
 __all__ = ["PartIIExplorer"]
 
@@ -62,7 +62,7 @@ class PartIIExplorer:
     def __init__(self, T: float = 0.005, design: str = "nominal", time_limit: float = 10.0,
                  budget: float = 30.0):
         import ipywidgets as w
-        from ..partII import load_two_mass
+        from ...partII import load_two_mass
         if T not in self.T_CHOICES:
             raise ParameterError(f"T must be one of {self.T_CHOICES} s, got {T!r}")
         if design not in ("nominal", "robust"):
@@ -101,7 +101,7 @@ class PartIIExplorer:
         (:attr:`PROGRESS_ESTIMATE`, raised when a search needs more) and is
         set to 100 % when the search ends, whatever the number of solves.
         """
-        from ..partII import min_time
+        from ...partII import min_time
         key = (T, design)
         bar = self.progress
         if key not in self._cache:
@@ -145,7 +145,7 @@ class PartIIExplorer:
             (with the search's message in the status line) when the search
             found no feasible profile within its time budget.
         """
-        from ..partII import perturbed_plant, verify_profile
+        from ...partII import perturbed_plant, verify_profile
         c = {k: v.value for k, v in self.controls.items()}
         try:
             prof = self._profile(c["T"], c["design"])

@@ -1,6 +1,6 @@
 """Figures of Part I (Ruderman & Iwasaki 2014): phase planes, design region, Fig. 6, the regimes of control (ii).
 
-The plotting helpers (``plot_*``, defined in :mod:`workbook.viz.plots_partI`
+The plotting helpers (``plot_*``, defined in :mod:`workbook.viz.figures.plots_partI`
 and re-exported here) take result objects of :mod:`workbook.partI` and
 :mod:`workbook.core.sampled` and an optional ``ax``; they return the Figure.
 The ``fig0X`` functions registered for export build their data with the
@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.errors import ParameterError
-from ..core.sampled import simulate_sampled
-from ..partI import (DampedMass, ImpulseLaw, SampledImpulseController, numerical_example, random_damping,
+from ...core.errors import ParameterError
+from ...core.sampled import simulate_sampled
+from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, numerical_example, random_damping,
                      simulate_ideal, stop_ratios)
 from .plots_partI import (plot_design_region, plot_free_motion, plot_impulses, plot_jump_map,
                           plot_phase, plot_time_response)
@@ -52,7 +52,7 @@ def fig01(D_min: float = 20.0, D_max: float = 35.0, x0=(-0.3, 20.0), ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
         See :func:`plot_free_motion` (seven trajectories).
     """
     fig = plot_free_motion(DampedMass(0.5 * (D_min + D_max), D_min, D_max), x0, ax=ax)
@@ -83,7 +83,7 @@ def fig02(alpha: float = 0.75, Ds=(20.0, 27.5, 35.0), x0=(-0.3, 20.0), ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     for D, c in zip(Ds, (COLORS["main"], COLORS["second"], COLORS["third"])):
@@ -121,7 +121,7 @@ def fig03(alpha: float = 0.75, rate: float = 1000.0, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     law = ImpulseLaw(alpha, 20.0, v_stop=1e-3, x_deadband=1e-4, v_deadband=1e-3)
@@ -156,7 +156,7 @@ def fig04(alphas=(0.6, 0.75, 0.9), Ds=(20.0, 35.0), ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     results = []
@@ -195,7 +195,7 @@ def fig05(D: float = 30.0, x_star: float = -0.3, ratios=(0.3, 0.45, 0.5, 0.55, 0
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     cmap = __import__("matplotlib").colormaps["plasma"]
@@ -225,7 +225,7 @@ def design_region(D_min: float = 20.0, D_max: float = 35.0, ax=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
         See :func:`plot_design_region`; marked: ``(0.9, 20)`` and ``(0.6, 20)``.
     """
     return plot_design_region(D_min, D_max, ax=ax, points=[
@@ -260,7 +260,7 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
         The figure of ``axes[0]``.
     """
     ex = example or numerical_example()
@@ -328,7 +328,7 @@ def threshold_effect(v_stops=(0.5, 0.1, 0.02, 0.005), alpha: float = 0.6, D: flo
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
     cmap = __import__("matplotlib").colormaps["cividis"]
@@ -369,7 +369,7 @@ def plot_regimes(runs, axes=None):
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(1, len(runs), figsize=(5.0 * len(runs), 3.8), ax=axes, squeeze=False)
     for ax, (name, res) in zip(np.ravel(axes), runs.items()):
@@ -409,7 +409,7 @@ def fig_regimes(D_min: float = 20.0, D_max: float = 35.0, betas=(8.0, 20.0), see
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
         See :func:`plot_regimes`.
     """
     runs = {_regime(beta, D_min, D_max): simulate_ideal(random_damping(seed, D_min, D_max, t_end=20.0),
@@ -450,7 +450,7 @@ def plot_ideal_vs_sampled(ideal, sampled, t_ideal: float = 3.0, t_sampled: float
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, axes = new_figure(1, 2, figsize=(10, 3.6), ax=axes)
     t, x = ideal.dense(4000, t_end=t_ideal)
@@ -498,7 +498,7 @@ def fig_ideal_vs_sampled(alpha: float = 0.9, beta: float = 20.0, D: float = 10.0
     Returns
     -------
     FigurePlot
-        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.style.FigurePlot`).
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     ideal = simulate_ideal(DampedMass(D), ImpulseLaw(alpha, beta, v_stop=1e-6, x_deadband=1e-4, max_impulses=12),
                            (-0.3, 0.0), 20.0)

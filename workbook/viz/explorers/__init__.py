@@ -1,0 +1,7 @@
+"""The widget explorers and their blitting helpers; their runs come from the science layers.
+
+- :mod:`~workbook.viz.explorers.limits`           snapping axis limits (the blitting helper)
+- :mod:`~workbook.viz.explorers.explorer_figure`  the explorers' PNG figure and blitting steps
+- :mod:`~workbook.viz.explorers.explorer_partI`   the Part I explorer
+- :mod:`~workbook.viz.explorers.explorer_partII`  the Part II explorer
+"""
