@@ -58,15 +58,15 @@ def _perturbed(ref):
 @pytest.mark.parametrize("exercise_id", IDS)
 def test_model_solution_is_correct_and_none_is_not_attempted(exercise_id, capsys):
     checker = REGISTRY[exercise_id].checker
-    t0 = time.perf_counter()
-    none = checker(None)
-    elapsed = time.perf_counter() - t0
+    if hasattr(checker, "__wrapped__"):      # registered with ``unattempted``: None is answered, the checker not run
+        t0 = time.perf_counter()
+        fast = checker(None)
+        elapsed = time.perf_counter() - t0
+        assert fast.status == "not attempted" and elapsed < 0.05, f"{exercise_id}: None took {elapsed:.3f} s"
+    none = check(exercise_id, None)         # (the front end's first display imports IPython: not timed)
     assert isinstance(none, Verdict) and none.status == "not attempted", str(none)
-    if hasattr(checker, "__wrapped__"):      # registered with an ``unattempted`` message: the checker is not called
-        assert elapsed < 0.05, f"{exercise_id}: None took {elapsed:.3f} s (the reference was computed)"
     v = check(exercise_id, model_answer(exercise_id))
     assert isinstance(v, Verdict) and v.status == "correct", str(v)
-    assert check(exercise_id, None).status == "not attempted"
     assert f"exercise {exercise_id}" in capsys.readouterr().out          # shown as text outside Jupyter
 
 
@@ -83,7 +83,11 @@ def test_perturbed_answer_rejected_and_hint_hides_the_reference(exercise_id):
     candidates = _perturbed(ref)
     if not candidates:
         pytest.skip(f"{exercise_id}: answer of type {type(ref).__name__}; see the typical wrong answers")
-    verdicts = [check(exercise_id, c, show=False) for c in candidates]
+    verdicts = []
+    for c in candidates:              # up to the first graded wrong: only its hint is read (a check may simulate)
+        verdicts.append(check(exercise_id, c, show=False))
+        if verdicts[-1].status == "wrong":
+            break
     wrong = [v for v in verdicts if v.status == "wrong"]
     assert wrong, f"{exercise_id}: no perturbation of the reference is graded wrong: {verdicts}"
     shown = [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?", wrong[0].message)]

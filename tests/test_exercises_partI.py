@@ -1,19 +1,23 @@
 """The checkers of Part I's notebooks 01-05 and 12 (``workbook.teaching.exercises.partI_basics``, ``partI_apps``).
 
-* every model solution, executed, is graded *correct*; ``None`` is *not attempted*;
-  junk answers (a string, NaN, a list) are graded and never raise;
-* a wrong answer's hint names a notebook, gives no number beyond the exercise's own and no code;
+What every checker shares (model solution *correct*, ``None`` *not attempted*,
+junk never raises, hints hide the reference) is tested for every exercise in
+``tests/test_exercises.py``. Here, what is particular to Part I's checkers:
+
+* they are registered with their notebook and answer variable;
+* their model solutions are self-contained: they need not even the notebook's imports;
+* a typical wrong answer's hint names a notebook, gives no number beyond the exercise's own and no code;
 * the design exercises accept a second, different good design and reject a bad one.
 """
 from __future__ import annotations
 
-import math
 import re
 
 import pytest
 
+from exercise_support import free_names, model_answer
 from workbook.teaching.exercises import partI_apps, partI_basics   # importing the package registers the checkers
-from workbook.teaching.exercises.grading import EXERCISES, Verdict
+from workbook.teaching.exercises.grading import EXERCISES
 
 IDS = [i for i, e in EXERCISES.items() if e.checker.__module__ in (partI_basics.__name__, partI_apps.__name__)]
 _NOTEBOOKS = {"1": "01", "2": "02", "3": "03", "4": "04", "5": "05", "12": "12"}
@@ -27,26 +31,16 @@ def test_all_registered_with_their_notebook():
         assert ex.variable == "answer_" + eid.replace(".", "_")
 
 
-@pytest.mark.parametrize("eid", IDS)
-def test_model_solution_is_correct(eid):
-    ex = EXERCISES[eid]
-    ns = {}
-    exec(ex.solution, ns)
-    v = ex.checker(ns[ex.variable])
-    assert isinstance(v, Verdict) and v.status == "correct", (eid, str(v))
+def test_model_solutions_are_self_contained():
+    """Each solution imports what it uses (read from its code, not run: running is the generic test's part)."""
+    needs = {eid: sorted(names) for eid in IDS if (names := free_names(EXERCISES[eid].solution))}
+    assert not needs, f"model solutions that use names they do not import: {needs}"
 
 
 @pytest.mark.parametrize("eid", IDS)
-def test_none_junk_and_hints(eid):
+def test_wrong_answer_hint_names_a_notebook_without_numbers_or_code(eid):
     ex = EXERCISES[eid]
-    assert ex.checker(None).status == "not attempted"
-    for junk in ("no", math.nan, [1.0, 2.0], object()):
-        v = ex.checker(junk)
-        assert v.status == "wrong", (eid, junk, str(v))
-    # a wrong answer of the right type
-    ns = {}
-    exec(ex.solution, ns)
-    right = ns[ex.variable]
+    right = model_answer(eid)
     wrong = (not right) if isinstance(right, bool) else (lambda *a: 0.123) if callable(right) else \
         (0.9, 80.0) if isinstance(right, tuple) else 0.8 if eid == "2.4" else -7 * (right or 1) - 3
     v = ex.checker(wrong)
