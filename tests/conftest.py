@@ -15,3 +15,18 @@ def browser():
             yield b
         finally:
             b.close()
+
+
+# -- Part II LP tests (test_partII_lp.py, test_partII_lpspec.py) ------------------------------
+
+@pytest.fixture(scope="module")
+def params():
+    """The two-mass parameter set (Table I, our reading); a test file may define its own."""
+    from workbook.partII import load_two_mass
+    return load_two_mass()
+
+
+@pytest.fixture(scope="module")
+def small(params):
+    """A short maneuver so that N stays small: 0.05 rad with T = 5 ms."""
+    return params.replace(x_f=0.05, T=5e-3)

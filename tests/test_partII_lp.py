@@ -6,19 +6,7 @@ from workbook.partII import (FAST_SOLVERS, decimate, design_model, discretize, l
                          predict_states, read_profile_csv, solve_profile, verify_profile,
                          write_profile_csv)
 from workbook.partII import augmented_model, fc_sensitivity, final_state_k_derivative
-from workbook.partII import load_two_mass
 from workbook.core.errors import ParameterError, SolverError
-
-
-@pytest.fixture(scope="module")
-def params():
-    return load_two_mass()
-
-
-@pytest.fixture(scope="module")
-def small(params):
-    """A short maneuver so that N stays small: 0.05 rad with T = 5 ms."""
-    return params.replace(x_f=0.05, T=5e-3)
 
 
 def test_discretisation_matches_python_control(params):

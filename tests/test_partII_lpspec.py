@@ -5,21 +5,10 @@ import numpy as np
 import pytest
 
 from workbook.core.errors import ParameterError, ParameterTypeError
-from workbook.partII import FAST_SOLVERS, design_model, load_two_mass, min_time, solve_profile
+from workbook.partII import FAST_SOLVERS, design_model, min_time, solve_profile
 from workbook.partII import rigid_body_min_time as rigid_bound
 from workbook.partII.lp.lpsize import problem_size
 from workbook.partII.lp.solvers import LPSpec, solve_lp
-
-
-@pytest.fixture(scope="module")
-def params():
-    return load_two_mass()
-
-
-@pytest.fixture(scope="module")
-def small(params):
-    """A short maneuver so that N stays small: 0.05 rad with T = 5 ms."""
-    return params.replace(x_f=0.05, T=5e-3)
 
 
 @pytest.mark.parametrize("field, value, error, match", [
