@@ -15,6 +15,7 @@ import pytest
 
 matplotlib.use("Agg")     # this process only: the notebooks' kernels keep the inline backend
 sys.path.insert(0, str(Path(__file__).resolve().parent / "tests"))
+from answer_leaks import answer_variable, exercise_of, find_leaks, output_texts  # noqa: E402
 from notebook_checks import EXPECTED_CLIPS, check_cell  # noqa: E402
 
 
@@ -106,7 +107,27 @@ def pytest_sessionfinish(session, exitstatus):
 # looks at what nbval received: a drawing cell must show a PNG (cells that show a widget
 # excepted: the widget's images travel over comms, which nbval does not record; the browser
 # test counts them), no figure may show as text, no traceback on stderr. After a notebook's
-# last cell its number of 3-D clips must be notebook_checks.EXPECTED_CLIPS's.
+# last cell its number of 3-D clips must be notebook_checks.EXPECTED_CLIPS's. At each exercise's
+# answer cell, nothing shown so far (outputs of the cells above, markdown above) may hold the answer
+# (tests/answer_leaks.py).
+
+
+def _check_no_answer_above(item, notebook) -> None:
+    """Fail the answer cell of an exercise if its answer was shown above it (see tests/answer_leaks.py)."""
+    variable = answer_variable(item.cell.source)
+    eid = exercise_of(variable) if variable else None
+    if eid is None:
+        return
+    markdown, code_seen = [], 0
+    for cell in notebook.nb.cells:
+        if cell.cell_type == "code":
+            if code_seen == item.cell_num:
+                break
+            code_seen += 1
+        elif cell.cell_type == "markdown":
+            markdown.append(cell.source)
+    leaks = find_leaks(eid, markdown + getattr(notebook, "workbook_texts", []))
+    assert not leaks, f"the answer of exercise {eid} is shown above it: " + "; ".join(leaks[:3])
 
 
 @pytest.hookimpl(wrapper=True)
@@ -117,6 +138,8 @@ def pytest_runtest_call(item):
         return result
     rep = check_cell(item.cell.source, outputs)
     notebook = item.parent
+    _check_no_answer_above(item, notebook)
+    notebook.workbook_texts = getattr(notebook, "workbook_texts", []) + output_texts(outputs)
     notebook.workbook_clips = getattr(notebook, "workbook_clips", 0) + rep["clips"]
     assert not rep["problems"], f"cell {item.cell_num}: " + "; ".join(rep["problems"])
     code_cells = sum(c.cell_type == "code" for c in notebook.nb.cells)

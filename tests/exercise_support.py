@@ -1,6 +1,6 @@
 """The exercises' model answers, computed at most once per test process, for every exercise test file.
 
-Executing a model solution (``Exercise.solution``) is what makes the exercise
+Executing a model solution (the course kit's ``course/solutions.toml``) is what makes the exercise
 tests slow (exercise 5.1 simulates the linear axis for seconds), so every test
 that needs a model answer asks :func:`model_answer`: the first call executes the
 solution, later calls (from any test file, in the same process) reuse the
@@ -23,6 +23,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
+from workbook.teaching.course import load_solutions
 from workbook.teaching.exercises import load_checkers
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
@@ -30,6 +31,8 @@ NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 REGISTRY = load_checkers()
 #: Their ids in notebook order.
 IDS = sorted(REGISTRY, key=lambda i: tuple(int(x) for x in i.split(".")))
+#: The course kit's model solutions, ``{id: Solution}`` (one per registered exercise).
+SOLUTIONS = load_solutions()
 
 
 @lru_cache(maxsize=None)
@@ -56,7 +59,7 @@ def _executed_model_answer(exercise_id: str):
     ns: dict = {}
     exec("\n".join(notebook_imports(ex.notebook)), ns)
     try:
-        exec(ex.solution, ns)
+        exec(SOLUTIONS[exercise_id].code, ns)
     except NameError as exc:            # not cached: every test that asks fails with this message
         pytest.fail(f"the model solution of {exercise_id} uses {exc.name!r}, which notebook {ex.notebook} does "
                     f"not import: make the solution self-contained")

@@ -192,6 +192,27 @@ def test_no_function_above_complexity_20():
     assert not bad, "functions above cyclomatic complexity 20:\n  " + "\n  ".join(bad)
 
 
+def test_no_reexport_shims():
+    """One import path per public object: a module (not a package face) lists in ``__all__`` only what it defines.
+
+    A name imported from another workbook module and listed in ``__all__`` is a re-export shim (a second
+    path); the sub-package ``__init__`` faces are the one allowed exception.
+    """
+    bad = []
+    for p in sorted(PKG.rglob("*.py")):
+        if p.name == "__init__.py":
+            continue
+        tree = ast.parse(p.read_text(encoding="utf-8"))
+        imported, listed = set(), []
+        for node in tree.body:
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("workbook")):
+                imported |= {a.asname or a.name for a in node.names}
+            elif isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__all__" for t in node.targets):
+                listed = list(ast.literal_eval(node.value))
+        bad += [f"{p.relative_to(PKG.parent)}: {name}" for name in listed if name in imported]
+    assert not bad, "re-exported from another module (import it from its home instead):\n  " + "\n  ".join(bad)
+
+
 def test_pyflakes_clean():
     r = subprocess.run([sys.executable, "-m", "pyflakes", str(PKG), str(PKG.parent / "tests")],
                        capture_output=True, text=True)

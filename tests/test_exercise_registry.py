@@ -77,3 +77,4 @@ def test_every_checker_is_defined_in_the_exercises_package():
     outside = {i: e.checker.__module__ for i, e in registry.items()
                if not e.checker.__module__.startswith("workbook.teaching.exercises.")}
     assert not outside, outside
+

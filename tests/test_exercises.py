@@ -22,7 +22,7 @@ import nbformat
 import numpy as np
 import pytest
 
-from exercise_support import IDS, NOTEBOOKS, REGISTRY, model_answer
+from exercise_support import IDS, NOTEBOOKS, REGISTRY, SOLUTIONS, model_answer
 from workbook.core.errors import ParameterError
 from workbook.teaching.exercises import check, known_exercises
 from workbook.teaching.exercises.grading import Verdict
@@ -175,3 +175,89 @@ def test_committed_notebook_has_one_answer_cell_set_to_none(exercise_id):
     assert call.search(near), f"{ex.notebook}: no check({exercise_id!r}, {ex.variable}) in or right after its cell"
     code = "".join(c.source for c in nb.cells if c.cell_type == "code")
     assert "from workbook.teaching.exercises import check" in code
+
+
+def test_the_package_holds_no_model_solution():
+    """The registry carries checkers only; the model solutions are the course kit's (course/solutions.toml)."""
+    from workbook.teaching.exercises.grading import Exercise
+    assert "solution" not in Exercise.__dataclass_fields__
+    assert set(SOLUTIONS) == set(REGISTRY)
+
+
+def test_hidden_test_catches_a_function_that_only_memorised_the_visible_cases():
+    """Exercise 2.2: a lookup table of the visible check's cases passes check() but not the hidden cases."""
+    from workbook.teaching.exercises import check
+    from workbook.teaching.exercises.hidden import HiddenTestFailure, hidden_test
+    model_fn = model_answer("2.2")
+    table = {(v, a): model_fn(v, a) for v in (20.0, -7.5, 0.3) for a in (0.55, 0.75, 0.95)}
+    memorised = lambda v, a: table.get((v, a), 0.0)  # noqa: E731
+    assert check("2.2", memorised, show=False)
+    sol = SOLUTIONS["2.2"]
+    assert sol.hidden_cases and not set(sol.hidden_cases) & set(table)
+    hidden_test("2.2", model_fn, model=sol.code, cases=sol.hidden_cases)
+    with pytest.raises(HiddenTestFailure, match="hidden case"):
+        hidden_test("2.2", memorised, model=sol.code, cases=sol.hidden_cases)
+    with pytest.raises(HiddenTestFailure, match="not correct"):
+        hidden_test("2.2", lambda v, a: 0.0)
+
+
+#: Exercises whose answer is one or more non-integer numbers, with one right value (not a design range):
+#: every usual slip (grading.SLIPS) must be named in the hint. Kept equal to the registry by the test below.
+SLIP_IDS = []
+#: Answers asked as a magnitude (|...|): the sign is not a slip there.
+MAGNITUDES = {"11.3"}
+
+
+def _slip_candidate(eid) -> bool:
+    """Is exercise ``eid`` one of :data:`SLIP_IDS` (numeric, not integer-valued, no zero entry, not a design)?"""
+    if REGISTRY[eid].kind == "design":
+        return False
+    a = model_answer(eid)
+    if isinstance(a, (bool, np.bool_, str, dict)) or callable(a):
+        return False
+    arr = np.asarray(a, dtype=float).reshape(-1)
+    return not (np.all(arr == np.round(arr)) or np.any(arr == 0))
+
+
+def test_slip_ids_are_every_numeric_exercise():
+    assert SLIP_IDS == [eid for eid in IDS if _slip_candidate(eid)]
+
+
+@pytest.mark.parametrize("eid", SLIP_IDS)
+def test_every_usual_slip_gets_its_own_hint_without_the_reference(eid):
+    """Each factor of SLIPS applied to the model answer is graded wrong with that slip named, never the value."""
+    from workbook.teaching.exercises.grading import SLIPS
+    arr = np.asarray(model_answer(eid), dtype=float).reshape(-1)
+    shown = {f"{x:.{d}g}" for x in arr for d in (3, 4, 6)} | {f"{abs(x):.{d}g}" for x in arr for d in (3, 4, 6)}
+    for factor, what in SLIPS:
+        if factor == -1.0 and eid in MAGNITUDES:
+            continue
+        slipped = factor * arr
+        v = check(eid, slipped.tolist() if arr.size > 1 else float(slipped[0]), show=False)
+        assert v.status == "wrong", (eid, factor, v)
+        # with a wide "correct" tolerance (5 %) the factors 60 and 180/pi (4.5 % apart) cannot be told apart
+        named = [f for f, w in SLIPS if w in v.message]
+        assert named and abs(named[0] / factor - 1) <= 0.05, (eid, factor, v.message)
+        leaked = [s for s in shown if len(s.lstrip("-")) > 2 and s in v.message]
+        assert not leaked, (eid, factor, leaked, v.message)
+
+
+def test_a_ruled_out_method_is_named_not_close():
+    """6.1's first-order form and 16.1's no-braking and frictionless bounds are wrong answers with a name."""
+    from workbook.partI.pulses import velocity_ratio_pulse
+    from workbook.partII import load_two_mass, rigid_body_min_time
+    first_order = check("6.1", velocity_ratio_pulse(0.6, 35.0, 2e-3, order="first"), show=False)
+    assert first_order.status == "wrong" and "first-order form" in first_order.message
+    p = load_two_mass()
+    J = p.J1 + p.J2
+    no_braking = check("16.1", rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=False).t_min, show=False)
+    assert no_braking.status == "wrong" and "without braking" in no_braking.message
+    frictionless = check("16.1", 2 * math.sqrt(p.x_f * J / p.Umax), show=False)   # bang-bang with fc = 0
+    assert frictionless.status == "wrong" and "frictionless" in frictionless.message
+
+
+@pytest.mark.parametrize("eid, wrong_arity", [("2.2", lambda v: v), ("3.2", lambda r, s: r),
+                                              ("3.3", lambda alpha, beta: 0.5)])
+def test_a_function_with_the_wrong_signature_is_told_so(eid, wrong_arity):
+    v = check(eid, wrong_arity, show=False)
+    assert v.status == "wrong" and "argument" in v.message and "cannot take them" in v.message

@@ -15,7 +15,7 @@ import re
 
 import pytest
 
-from exercise_support import free_names, model_answer
+from exercise_support import SOLUTIONS, free_names, model_answer
 from workbook.teaching.exercises import partI_apps, partI_basics   # importing the package registers the checkers
 from workbook.teaching.exercises.grading import EXERCISES
 
@@ -33,7 +33,7 @@ def test_all_registered_with_their_notebook():
 
 def test_model_solutions_are_self_contained():
     """Each solution imports what it uses (read from its code, not run: running is the generic test's part)."""
-    needs = {eid: sorted(names) for eid in IDS if (names := free_names(EXERCISES[eid].solution))}
+    needs = {eid: sorted(names) for eid in IDS if (names := free_names(SOLUTIONS[eid].code))}
     assert not needs, f"model solutions that use names they do not import: {needs}"
 
 

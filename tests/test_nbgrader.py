@@ -24,13 +24,14 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 pytest.importorskip("nbgrader", reason="nbgrader is pinned in course/requirements.txt")
 
-from workbook.teaching.course import COURSE_DIR, assignment_name, build_sources  # noqa: E402
+from workbook.teaching.course import COURSE_DIR, assignment_name, build_sources, load_solutions  # noqa: E402
 from workbook.teaching.exercises import load_checkers  # noqa: E402
 
 NOTEBOOKS = {"06_sampling_pulses_noise": ("6.1", {"6.2": "answer_6_2 = 57   # every impulse, not control (i)"}),
              "15_feedback_and_mip": ("15.2", {"15.1": "answer_15_1 = (0.005, -0.00328)   # wrong sign"})}
 STUB = "# YOUR CODE HERE (replace None above by your answer)"
 REGISTRY = load_checkers()
+SOLUTIONS = load_solutions()
 
 
 def _nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
@@ -40,6 +41,12 @@ def _nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
                        text=True, timeout=600)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     return r
+
+
+def _hidden_regions(text: str) -> str:
+    """The code between ``### BEGIN HIDDEN TESTS`` and ``### END HIDDEN TESTS`` (every region, joined)."""
+    parts = text.split("### BEGIN HIDDEN TESTS")[1:]
+    return "\n".join(p.split("### END HIDDEN TESTS")[0] for p in parts)
 
 
 def _fill(release, answers: dict):
@@ -65,7 +72,7 @@ def course(tmp_path_factory):
         source = nbformat.read(root / "source" / a / f"{stem}.ipynb", as_version=4)
         release = nbformat.read(root / "release" / a / f"{stem}.ipynb", as_version=4)
         subs = {"source": source, "empty": release,
-                "partial": _fill(release, {right: REGISTRY[right].solution, **wrong})}
+                "partial": _fill(release, {right: SOLUTIONS[right].code, **wrong})}
         for student, nb in subs.items():
             path = root / "submitted" / student / a / f"{stem}.ipynb"
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -98,10 +105,10 @@ def test_source_and_release_cells(course, stem):
     assert "BEGIN SOLUTION" not in text and "NotImplementedError" not in text and "assert check(" not in text
     for i in ids:
         v = REGISTRY[i].variable
-        assert f"{v} = None" in text and REGISTRY[i].solution.splitlines()[-1] not in text
+        assert f"{v} = None" in text and SOLUTIONS[i].code.rstrip().splitlines()[-1] not in text
         src = "\n".join(c.source for c in source.cells)
-        assert f"### BEGIN SOLUTION\n{REGISTRY[i].solution.rstrip()}\n### END SOLUTION" in src
-        assert f"assert check({i!r}, {v}, show=False)" in src
+        assert f"### BEGIN SOLUTION\n{SOLUTIONS[i].code.rstrip()}\n### END SOLUTION" in src
+        assert f"hidden_test({i!r}, {v}" in src and "check(" not in _hidden_regions(src)
 
 
 @pytest.mark.parametrize("stem", list(NOTEBOOKS))
@@ -119,7 +126,7 @@ def test_release_runs_through_and_scores_zero(course, stem):
     for cell in nb.cells:
         errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"]
         if errors:      # only the hidden tests may fail, with the assertion of the verdict
-            assert cell.metadata.get("nbgrader", {}).get("grade") and errors[0]["ename"] == "AssertionError", \
+            assert cell.metadata.get("nbgrader", {}).get("grade") and errors[0]["ename"] == "HiddenTestFailure", \
                 f"{stem}: {errors[0]['ename']}: {errors[0]['evalue']}"
     ran = [c for c in nb.cells if c.cell_type == "code"]
     assert all(c.execution_count for c in ran), "the release did not run top to bottom"
@@ -129,3 +136,18 @@ def test_release_runs_through_and_scores_zero(course, stem):
 def test_partial_submission_gets_exactly_the_right_exercises_points(course, stem):
     right = NOTEBOOKS[stem][0]
     assert course[1][stem, "partial"][0] == REGISTRY[right].points
+
+
+@pytest.mark.parametrize("stem", list(NOTEBOOKS))
+def test_release_holds_no_reveal_cell(course, stem):
+    """The notebook's reveal cells (tagged, after their exercises) are not in the source or the release."""
+    from workbook.teaching.course import REVEAL_TAG
+    root, _ = course
+    a = assignment_name(stem)
+    committed = nbformat.read(Path(__file__).resolve().parents[1] / "notebooks" / f"{stem}.ipynb", as_version=4)
+    reveal = [c.source for c in committed.cells if REVEAL_TAG in c.metadata.get("tags", [])]
+    assert reveal, f"{stem} has no reveal cell: pick a notebook of the kit test that has one"
+    for version in ("source", "release"):
+        nb = nbformat.read(root / version / a / f"{stem}.ipynb", as_version=4)
+        assert not [c for c in nb.cells if REVEAL_TAG in c.metadata.get("tags", [])], version
+        assert not {c.source for c in nb.cells} & set(reveal), version

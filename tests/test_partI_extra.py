@@ -18,12 +18,12 @@ from workbook.partI import frf as F
 from workbook.partI import noise as N
 from workbook.partI import pulses as P
 from workbook.partI import sampling as S
-from workbook.partI.studies import load_studies
+from workbook.partI.study_settings import load_study_settings
 from workbook.teaching.exercises import check
 from workbook.teaching.exercises.grading import STATUSES
 
-MODULES = ["pulses", "sampling", "noise", "detection", "frf", "baselines", "comparison", "robust_study",
-           "studies"]
+MODULES = ["pulses", "sampling", "noise", "detection", "frf", "baselines", "comparison", "baseline_study",
+           "study_settings"]
 
 
 # -- FRF identification ----------------------------------------------------------------------
@@ -222,14 +222,35 @@ def test_metrics_of_a_known_square_wave():
     t = dt * np.arange(n)
     u = A * np.where((t % period) < period / 2, 1.0, -1.0)
     m = C.control_metrics(np.zeros(n + 1), u, dt, 0.1)
-    assert m["int |u| dt"] == pytest.approx(A * T)
-    assert m["int u^2 dt"] == pytest.approx(A ** 2 * T)
-    assert m["sign changes"] == 2 * int(T / period) - 1
-    assert m["total variation"] == pytest.approx(2 * A * (2 * int(T / period) - 1))
-    assert m["settling time (s)"] == 0.0
+    assert m.abs_integral == pytest.approx(A * T)
+    assert m.square_integral == pytest.approx(A ** 2 * T)
+    assert m.sign_changes == 2 * int(T / period) - 1
+    assert m.total_variation == pytest.approx(2 * A * (2 * int(T / period) - 1))
+    assert m.settling_time_s == 0.0 and m.final_error == 0.0
     x = np.r_[np.ones(10), np.zeros(n + 1 - 10)]
-    assert C.control_metrics(x, u, dt, 0.5)["settling time (s)"] == pytest.approx(10 * dt)
-    assert math.isnan(C.control_metrics(np.ones(n + 1), u, dt, 0.5)["settling time (s)"])
+    assert C.control_metrics(x, u, dt, 0.5).settling_time_s == pytest.approx(10 * dt)
+    assert math.isnan(C.control_metrics(np.ones(n + 1), u, dt, 0.5).settling_time_s)
+    assert list(m.table_row()) == ["settling time (s)", "final |x|", "int |u| dt", "int u^2 dt", "sign changes",
+                                   "total variation"]
+
+
+def test_worst_case_rows_and_their_disagreements():
+    """Worst case field by field (a nan settling time wins); rows compared by ControlMetrics field."""
+    a = C.ControlMetrics(0.01, 1e-3, 2.0, 4.0, 3, 5.0)
+    b = C.ControlMetrics(math.nan, 2e-3, 1.0, 8.0, 1, 6.0)
+    w = C.worst_case([a, b])
+    assert math.isnan(w.settling_time_s) and (w.final_error, w.abs_integral, w.sign_changes) == (2e-3, 2.0, 3)
+    assert C.worst_case([a]) == a
+    rows, other = [C.ComparisonRow("PD", a)], [C.ComparisonRow("PD", b)]
+    assert rows[0].table_row() == {"controller": "PD", **a.table_row()}
+    assert C.disagreements(rows, rows) == []
+    bad = C.disagreements(rows, other, rel=0.01, keys=("abs_integral", "sign_changes"),
+                          abs_tols={"sign_changes": 2})
+    assert bad == ["PD: int |u| dt 2 vs 1"]
+    with pytest.raises(ParameterError, match="abs_tols must name fields of ControlMetrics"):
+        C.disagreements(rows, other, abs_tols={"settling time (s)": 1e-3})
+    with pytest.raises(ParameterError, match="rows differ in order"):
+        C.disagreements(rows, [C.ComparisonRow("PID", a)])
 
 
 def test_pole_placement_gains_match_the_closed_forms():
@@ -294,6 +315,7 @@ def test_tuning_is_reproducible_and_respects_the_budget():
     (lambda: B.PDController("a", 1.0, 1.0), ParameterTypeError, "kp"),
     (lambda: B.SlidingModeController(1.0, 0.0, 1.0), ParameterError, "phi"),
     (lambda: C.control_metrics(np.zeros(5), np.zeros(5), 1e-3, 0.1), ParameterError, "x"),
+    (lambda: C.worst_case([]), ParameterError, "runs"),
     (lambda: C.tune(C.baseline_families(1.0, 1e-3, 1.0)[0], [], [0, 0], 1.0, 1e-3, 0.1, budget=0),
      ParameterError, "budget"),
 ])
@@ -308,7 +330,9 @@ def test_checkers_grade_reference_close_wrong_and_unattempted():
     ref = P.velocity_ratio_pulse(0.6, 35.0, 2e-3)
     assert check("6.1", None, show=False).status == "not attempted"
     assert check("6.1", ref, show=False).status == "correct"
-    assert check("6.1", P.velocity_ratio_pulse(0.6, 35.0, 2e-3, "first"), show=False).status == "close"
+    first_order = check("6.1", P.velocity_ratio_pulse(0.6, 35.0, 2e-3, "first"), show=False)
+    assert first_order.status == "wrong" and "first-order form" in first_order.message    # a ruled-out method
+    assert check("6.1", 1.01 * ref, show=False).status == "close"
     assert check("6.1", "no idea", show=False).status == "wrong"
     ref2 = S.sampling_sweep([1000.0], alphas=[0.9])[0]["control (i)"]
     assert check("6.2", ref2, show=False).status == "correct"
@@ -326,7 +350,7 @@ def test_checkers_grade_reference_close_wrong_and_unattempted():
 
 
 def test_study_settings_load_with_units_and_provenance():
-    s = load_studies()
+    s = load_study_settings()
     assert s.unit("u_max_mass") == "m/s^2"
     assert all(s.provenance(k) for k in s.quantities)
 
@@ -339,6 +363,7 @@ def test_docstrings_of_the_new_modules():
     sys.modules["_docs"] = docs          # its dataclasses look their module up
     spec.loader.exec_module(docs)
     mods = [(f"workbook.partI.{m}", importlib.import_module(f"workbook.partI.{m}"), None) for m in MODULES]
-    mods.append(("workbook.viz.figures.figs_partI_extra", importlib.import_module("workbook.viz.figures.figs_partI_extra"), None))
+    mods.append(("workbook.viz.figures.figs_partI_studies", importlib.import_module("workbook.viz.figures.figs_partI_studies"),
+                 None))
     found = docs.offenders(mods)
     assert not found, "\n".join(found)

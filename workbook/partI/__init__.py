@@ -12,9 +12,10 @@ M. Ruderman and M. Iwasaki, IECON 2014. Modules, one concept each:
 - :mod:`~workbook.partI.pulses`, :mod:`~workbook.partI.sampling`  equal-area pulses, sampling rate (notebook 06)
 - :mod:`~workbook.partI.noise`, :mod:`~workbook.partI.detection`  sensor noise, remedies, detector statistics
 - :mod:`~workbook.partI.frf`         FRF identification of the nominal model (Fig. 8, notebook 07)
-- :mod:`~workbook.partI.baselines`, :mod:`~workbook.partI.comparison`, :mod:`~workbook.partI.robust_study`
-  PD, PID, bang-bang, sliding mode; metrics, tuning, the comparison study
-- :mod:`~workbook.partI.studies`     the settings of the studies (notebooks 06, 07)
+- :mod:`~workbook.partI.baselines`, :mod:`~workbook.partI.comparison`, :mod:`~workbook.partI.baseline_study`
+  PD, PID, bang-bang, sliding mode; metrics (``ControlMetrics``), tuning, comparison rows; the baseline
+  study (the baselines tuned per plant against the impulse law)
+- :mod:`~workbook.partI.study_settings`  the settings of the studies (notebooks 06, 07; ``partI_studies``)
 """
 from .linear_axis import (AxisParameters, AxisRun, LinearAxis, PulseModulatedController, case_runs,
                           controlled_run, crossing_velocity, draw_runs, free_motion, identify_coulomb,
@@ -25,11 +26,11 @@ from .example import (NumericalExample, example_run, format_table, numerical_exa
 from .ideal import HybridResult, Impulse, ImpulseLaw, simulate_ideal, stop_ratios
 from .plant import DampedMass, PiecewiseConstantDamping, design_plants, random_damping, sinusoidal_damping
 from .baselines import BangBangController, PDController, PIDController, SlidingModeController
-from .comparison import control_metrics
+from .comparison import ComparisonRow, ControlMetrics, control_metrics
 from .frf import NominalModel, estimate_frf, fit_first_order, frf_experiment, random_binary_signal
 from .noise import MeasuredController
 from .pulses import PulseModulator, max_sample_time, orbit_ratio, pulse_heights
-from .studies import load_studies
+from .study_settings import load_study_settings
 from .rules import (beta_for_cycle_ratio, beta_interval, beta_min, cycle_map_with_threshold,
                     cycle_ratio, jump_control_i, reach_ratio, velocity_ratio)
 
@@ -44,4 +45,4 @@ __all__ = ["DampedMass", "PiecewiseConstantDamping", "sinusoidal_damping", "rand
            "case_runs", "rank_runs", "PulseModulator", "pulse_heights", "orbit_ratio", "max_sample_time",
            "MeasuredController", "NominalModel", "random_binary_signal", "estimate_frf", "fit_first_order",
            "frf_experiment", "PDController", "PIDController", "BangBangController", "SlidingModeController",
-           "control_metrics", "load_studies"]
+           "ControlMetrics", "ComparisonRow", "control_metrics", "load_study_settings"]

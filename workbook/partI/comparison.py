@@ -3,6 +3,9 @@
 The paper claims a lower control norm and less actuator wear than bang-bang
 or sliding-mode control. This module measures it:
 
+* :class:`ControlMetrics`: the metrics of one run (or the worst case over
+  several) with their units; :class:`ComparisonRow`: one controller's row
+  of a comparison table.
 * :func:`control_metrics`: settling time into a band, final error,
   ``int |u| dt``, ``int u^2 dt``, sign changes of ``u`` and its total variation.
 * :func:`tune`: a grid search (seeded random subset if the grid exceeds the
@@ -17,7 +20,7 @@ or sliding-mode control. This module measures it:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Callable
 
 import numpy as np
@@ -28,11 +31,85 @@ from ..core.validate import check_finite_array, check_int, check_positive
 from .baselines import (BangBangController, EncoderSensor, PDController, PIDController,
                         SlidingModeController, pd_gains, pid_gains)
 
-__all__ = ["control_metrics", "Candidate", "TuneResult", "tune", "baseline_families", "compare",
-           "worst_case", "disagreements"]
+__all__ = ["ControlMetrics", "ComparisonRow", "control_metrics", "Candidate", "TuneResult", "tune",
+           "baseline_families", "compare", "worst_case", "disagreements"]
+
+#: Column header of each :class:`ControlMetrics` field in a displayed table.
+_HEADERS = {"settling_time_s": "settling time (s)", "final_error": "final |x|", "abs_integral": "int |u| dt",
+            "square_integral": "int u^2 dt", "sign_changes": "sign changes", "total_variation": "total variation"}
 
 
-def control_metrics(x, u, dt: float, band: float) -> dict:
+@dataclass(frozen=True)
+class ControlMetrics:
+    """Metrics of one sampled run, or their worst case over several runs (:func:`worst_case`).
+
+    Lengths are in the plant's length unit (m for the damped mass, mm for the
+    virtual axis), inputs in its input unit (m/s^2 or N m).
+
+    Attributes
+    ----------
+    settling_time_s : float
+        Settling time (s): the first sample time after which ``|x| <= band``
+        holds to the end; ``nan`` if the run ends outside the band.
+    final_error : float
+        ``|x|`` at the end of the run (length unit).
+    abs_integral : float
+        ``int |u| dt``, the control norm (input unit times s).
+    square_integral : float
+        ``int u^2 dt``, the control "power" (input unit squared times s).
+    sign_changes : int
+        Sign changes of ``u`` between successive non-zero samples (-).
+    total_variation : float
+        ``sum |u_{k+1} - u_k|`` (input unit).
+    """
+
+    settling_time_s: float
+    final_error: float
+    abs_integral: float
+    square_integral: float
+    sign_changes: int
+    total_variation: float
+
+    def table_row(self) -> dict:
+        """The metrics keyed by their column headers (for :func:`~workbook.partI.format_table`).
+
+        Returns
+        -------
+        dict
+            ``{"settling time (s)": ..., "final |x|": ..., "int |u| dt": ...,
+            "int u^2 dt": ..., "sign changes": ..., "total variation": ...}``.
+        """
+        return {_HEADERS[f.name]: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class ComparisonRow:
+    """One row of a comparison table (:func:`compare`): a controller and its worst-case metrics.
+
+    Attributes
+    ----------
+    controller : str
+        Controller name (e.g. ``"PD (fastest)"``, ``"impulse, alpha = 0.6"``).
+    metrics : ControlMetrics
+        Worst case over the plants of the comparison (units as there).
+    """
+
+    controller: str
+    metrics: ControlMetrics
+
+    def table_row(self) -> dict:
+        """The row keyed by column headers: ``controller``, then :meth:`ControlMetrics.table_row`.
+
+        Returns
+        -------
+        dict
+            For :func:`~workbook.partI.format_table`, e.g.
+            ``format_table([r.table_row() for r in rows])``.
+        """
+        return {"controller": self.controller, **self.metrics.table_row()}
+
+
+def control_metrics(x, u, dt: float, band: float) -> ControlMetrics:
     """Metrics of one sampled run.
 
     Parameters
@@ -48,11 +125,12 @@ def control_metrics(x, u, dt: float, band: float) -> dict:
 
     Returns
     -------
-    dict
-        ``settling time (s)``: first sample after which ``|x| <= band`` holds to
-        the end (``nan`` if outside at the end); ``final |x|``; ``int |u| dt``;
-        ``int u^2 dt``; ``sign changes`` of ``u`` (between successive non-zero
-        samples); ``total variation`` ``sum |u_{k+1} - u_k|``.
+    ControlMetrics
+        ``settling_time_s`` (s): first sample after which ``|x| <= band`` holds
+        to the end (``nan`` if outside at the end); ``final_error`` ``|x|`` at
+        the end; ``abs_integral`` ``int |u| dt``; ``square_integral``
+        ``int u^2 dt``; ``sign_changes`` of ``u`` (between successive non-zero
+        samples); ``total_variation`` ``sum |u_{k+1} - u_k|``.
     """
     x, u = check_finite_array(x, "x"), check_finite_array(u, "u")
     if x.ndim != 1 or u.ndim != 1 or len(x) != len(u) + 1:
@@ -64,9 +142,10 @@ def control_metrics(x, u, dt: float, band: float) -> dict:
     else:
         ts = float(dt * (np.nonzero(out)[0][-1] + 1)) if out.any() else 0.0
     nz = np.sign(u[u != 0])
-    return {"settling time (s)": ts, "final |x|": float(abs(x[-1])), "int |u| dt": float(np.abs(u).sum() * dt),
-            "int u^2 dt": float((u ** 2).sum() * dt), "sign changes": int(np.count_nonzero(nz[1:] != nz[:-1])),
-            "total variation": float(np.abs(np.diff(u)).sum())}
+    return ControlMetrics(settling_time_s=ts, final_error=float(abs(x[-1])),
+                          abs_integral=float(np.abs(u).sum() * dt), square_integral=float((u ** 2).sum() * dt),
+                          sign_changes=int(np.count_nonzero(nz[1:] != nz[:-1])),
+                          total_variation=float(np.abs(np.diff(u)).sum()))
 
 
 @dataclass(frozen=True)
@@ -116,26 +195,27 @@ class TuneResult:
     table: list
 
 
-def worst_case(rows: list[dict]) -> dict:
-    """Worst case of :func:`control_metrics` rows: the maximum of every metric (``nan`` settling wins).
+def worst_case(runs: list[ControlMetrics]) -> ControlMetrics:
+    """Worst case of :func:`control_metrics` results: the maximum of every metric (``nan`` settling wins).
 
     Parameters
     ----------
-    rows : list of dict
-        Metrics of one controller on several plants.
+    runs : list of ControlMetrics
+        Metrics of one controller on several plants (not empty).
 
     Returns
     -------
-    dict
-        The same keys; settling time ``nan`` if any run did not settle.
+    ControlMetrics
+        The maximum of each field over ``runs`` (units unchanged); a field is
+        ``nan`` if it is ``nan`` in any run (a run that did not settle).
     """
-    if not rows:
-        raise ParameterError("rows must not be empty")
+    if not runs:
+        raise ParameterError("runs must not be empty (metrics of at least one run)")
     out = {}
-    for key in rows[0]:
-        vals = [r[key] for r in rows]
-        out[key] = math.nan if any(isinstance(v, float) and math.isnan(v) for v in vals) else max(vals)
-    return out
+    for f in fields(ControlMetrics):
+        vals = [getattr(r, f.name) for r in runs]
+        out[f.name] = math.nan if any(isinstance(v, float) and math.isnan(v) for v in vals) else max(vals)
+    return ControlMetrics(**out)
 
 
 def _run(ctrl, plant, x0, t_final, dt, band):
@@ -183,11 +263,11 @@ def tune(candidate: Candidate, plants, x0, t_final: float, dt: float, band: floa
         grid = [grid[i] for i in idx]
     table = []
     for params in grid:
-        rows = [_run(candidate.make(**params), p, x0(p) if callable(x0) else x0, t_final, dt, band)
+        runs = [_run(candidate.make(**params), p, x0(p) if callable(x0) else x0, t_final, dt, band)
                 for p in plants]
-        w = worst_case(rows)
-        ts = w["settling time (s)"]
-        table.append((params, math.inf if math.isnan(ts) else ts, w["int |u| dt"]))
+        w = worst_case(runs)
+        ts = w.settling_time_s
+        table.append((params, math.inf if math.isnan(ts) else ts, w.abs_integral))
     best = min(table, key=lambda r: (r[1], r[2]))
     return TuneResult(candidate.name, best[0], best[1], len(table), table)
 
@@ -255,7 +335,7 @@ def baseline_families(u_max: float, dt: float, D_nominal: float, gain: float = 1
     ]
 
 
-def compare(controllers: dict, plants, x0, t_final: float, dt: float, band: float) -> list[dict]:
+def compare(controllers: dict, plants, x0, t_final: float, dt: float, band: float) -> list[ComparisonRow]:
     """Run every controller on every plant; one row per controller, worst case over the plants.
 
     Parameters
@@ -275,19 +355,18 @@ def compare(controllers: dict, plants, x0, t_final: float, dt: float, band: floa
 
     Returns
     -------
-    list of dict
-        ``{"controller": name, **worst_case(metrics)}`` per controller.
+    list of ComparisonRow
+        ``ComparisonRow(name, worst_case(metrics))`` per controller, in the order of ``controllers``.
     """
     rows = []
     for name, factory in controllers.items():
         runs = [_run(factory(), p, x0(p) if callable(x0) else x0, t_final, dt, band) for p in plants]
-        rows.append({"controller": name, **worst_case(runs)})
+        rows.append(ComparisonRow(name, worst_case(runs)))
     return rows
 
 
-def disagreements(rows_a: list[dict], rows_b: list[dict], rel: float = 0.1, abs_tols: dict | None = None,
-                  keys=("settling time (s)", "final |x|", "int |u| dt", "int u^2 dt", "sign changes",
-                        "total variation")) -> list[str]:
+def disagreements(rows_a: list[ComparisonRow], rows_b: list[ComparisonRow], rel: float = 0.1,
+                  abs_tols: dict | None = None, keys=tuple(_HEADERS)) -> list[str]:
     """Where two :func:`compare` tables (same controllers, e.g. two integration methods) differ.
 
     A metric agrees if ``|a - b| <= rel * max(|a|, |b|) + abs_tols.get(metric, 0)``;
@@ -295,33 +374,39 @@ def disagreements(rows_a: list[dict], rows_b: list[dict], rel: float = 0.1, abs_
 
     Parameters
     ----------
-    rows_a, rows_b : list of dict
+    rows_a, rows_b : list of ComparisonRow
         Rows with the same ``controller`` names in the same order.
     rel : float
         Relative tolerance of the metrics, > 0.
     abs_tols : dict, optional
-        Absolute tolerance per metric (e.g. ``{"settling time (s)": 2e-3, "final |x|": 1e-4}``).
+        Absolute tolerance per metric, keyed by :class:`ControlMetrics` field
+        and in its unit (e.g. ``{"settling_time_s": 2e-3, "final_error": 1e-4}``).
     keys : sequence of str
-        Metrics compared.
+        :class:`ControlMetrics` fields compared (default all).
 
     Returns
     -------
     list of str
-        ``"controller: metric a vs b"`` for every metric outside the tolerance (empty if they agree).
+        ``"controller: metric a vs b"`` (the metric by its column header) for
+        every metric outside the tolerance (empty if they agree).
     """
     rel = check_positive(rel, "rel")
     abs_tols = dict(abs_tols or {})
+    for name, given in (("keys", list(keys)), ("abs_tols", list(abs_tols))):
+        unknown = [k for k in given if k not in _HEADERS]
+        if unknown:
+            raise ParameterError(f"{name} must name fields of ControlMetrics {tuple(_HEADERS)}, got {unknown}")
     for k, v in abs_tols.items():
         check_positive(v, f"abs_tols[{k!r}]", allow_zero=True)
     out = []
     for ra, rb in zip(rows_a, rows_b):
-        if ra["controller"] != rb["controller"]:
-            raise ParameterError(f"rows differ in order: {ra['controller']!r} vs {rb['controller']!r}")
+        if ra.controller != rb.controller:
+            raise ParameterError(f"rows differ in order: {ra.controller!r} vs {rb.controller!r}")
         for k in keys:
-            a, b = float(ra[k]), float(rb[k])
+            a, b = float(getattr(ra.metrics, k)), float(getattr(rb.metrics, k))
             if math.isnan(a) and math.isnan(b):
                 continue
             tol = rel * max(abs(a), abs(b)) + abs_tols.get(k, 0.0)
             if not abs(a - b) <= tol:
-                out.append(f"{ra['controller']}: {k} {a:.4g} vs {b:.4g}")
+                out.append(f"{ra.controller}: {_HEADERS[k]} {a:.4g} vs {b:.4g}")
     return out

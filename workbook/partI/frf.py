@@ -29,7 +29,7 @@ from ..core.plant import Plant
 from ..core.sampled import simulate_sampled
 from ..core.validate import check_finite_array, check_int, check_positive
 from .plant import DampedMass
-from .studies import load_studies
+from .study_settings import load_study_settings
 
 __all__ = ["random_binary_signal", "NominalModel", "record", "estimate_frf", "model_frf",
            "fit_first_order", "FrfFit", "frf_experiment"]
@@ -337,7 +337,7 @@ def frf_experiment(plant: Plant, amplitude: float, settings=None, dt: float = 5e
     amplitude : float
         Level of the random binary input (N m), > 0.
     settings : ParameterSet, optional
-        Default :func:`~workbook.partI.studies.load_studies`.
+        Default :func:`~workbook.partI.study_settings.load_study_settings`.
     dt : float
         Sample time (s), > 0 (the axis: 500 us).
     seed : int, optional
@@ -351,7 +351,7 @@ def frf_experiment(plant: Plant, amplitude: float, settings=None, dt: float = 5e
         ``u``, ``y`` (the records), ``f`` (Hz), ``H`` ((mm/s)/(N m)), ``coherence`` and
         ``fit`` (:class:`FrfFit` of the ZOH model).
     """
-    s = settings or load_studies()
+    s = settings or load_study_settings()
     dt = check_positive(dt, "dt")
     n = int(round(s.value("frf_record") / dt))
     u = random_binary_signal(n, dt, amplitude, s.value("frf_bit_time"),

@@ -26,7 +26,8 @@ from .exact.stickslip import Event, StickSlipResult, simulate_stickslip
 from .exact.timestepping import residual_vibration, simulate_timestepping
 
 # the linear programme
-from .lp.formulation import SPARSE_BLOCK, LiftedLP, lifted_lp
+from .lp.formulation import LiftedLP, lifted_lp
+from .lp.lpsize import SPARSE_BLOCK
 from .lp.mip import MIPProblem, MIPSolution, analytic_min_time, mip_feasible, mip_min_time, simulate_coulomb
 from .lp.model import DESIGNS, DesignModel, design_model, discretize, predict_states
 from .lp.profile_csv import decimate, read_profile_csv, write_profile_csv

@@ -6,16 +6,22 @@ notebook that poses a registered exercise, an nbgrader *source* notebook
 
 * the exercise's answer cell (the code cell that sets ``<variable> = None``)
   becomes an autograded-answer cell (``solution``): the model solution of the
-  registration (:func:`workbook.teaching.exercises.grading.exercise`) sits between
+  course kit (``course/solutions.toml``, :func:`load_solutions`; it is not part
+  of the installed package) sits between
   ``### BEGIN SOLUTION`` and ``### END SOLUTION`` right after the
   ``<variable> = None`` line, so the student release keeps that line and gets
   the stub of ``course/nbgrader_config.py`` (``# YOUR CODE HERE``, no
   ``raise``): the release runs top to bottom and every check says *not attempted*;
-* an autograded test cell after it asserts the verdict
-  (``assert check("6.1", answer_6_1)``, with the exercise's points) inside
-  ``### BEGIN HIDDEN TESTS`` / ``### END HIDDEN TESTS``: the release shows only
-  a comment (a failing assert would stop "Run All"), ``nbgrader autograde``
-  puts the test back from the gradebook;
+* an autograded test cell after it runs the hidden test
+  (:func:`workbook.teaching.exercises.hidden.hidden_test`: the registered
+  checker, not the notebook's ``check``; for a function answer also the
+  ``hidden_cases`` against the model solution), with the exercise's points,
+  inside ``### BEGIN HIDDEN TESTS`` / ``### END HIDDEN TESTS``: the release
+  shows only a comment (a failing test would stop "Run All"), ``nbgrader
+  autograde`` puts the test back from the gradebook;
+* a cell tagged ``reveal`` (a predict-then-verify exercise's reveal cell, which
+  follows the exercise's check cell in the notebooks and shows the answer) is
+  left out: the graded release shows no answer at all;
 * every other cell is left as it is (not graded, not locked).
 
 The sources are generated, not committed (``course/.gitignore``): they are a
@@ -26,16 +32,77 @@ from __future__ import annotations
 
 import copy
 import re
+import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..core.errors import ParameterError
 from .book import NOTEBOOK_DIR
 
-__all__ = ["COURSE_DIR", "assignment_name", "answer_cell_index", "source_notebook", "build_sources"]
+__all__ = ["COURSE_DIR", "REVEAL_TAG", "Solution", "load_solutions", "assignment_name", "answer_cell_index",
+           "source_notebook", "build_sources"]
 
-#: The course folder of the repository (``nbgrader_config.py``, ``source/``).
+#: The course folder of the repository (``nbgrader_config.py``, ``solutions.toml``, ``source/``).
 COURSE_DIR = NOTEBOOK_DIR.parent / "course"
 _SCHEMA = 3
+#: The tag of a reveal cell (it shows an exercise's answer, after the exercise): left out of the course kit.
+REVEAL_TAG = "reveal"
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The course kit's model solution of one exercise.
+
+    Attributes
+    ----------
+    code : str
+        Python code that assigns the exercise's answer variable, computed from the package.
+    hidden_cases : tuple of tuple
+        For a function answer: argument tuples the hidden test compares with the model (may be empty).
+    """
+
+    code: str
+    hidden_cases: tuple = ()
+
+
+def load_solutions(path=None) -> dict:
+    """The model solutions ``{exercise id: Solution}`` of ``course/solutions.toml``, one per registered exercise.
+
+    Parameters
+    ----------
+    path : path-like, optional
+        The TOML file (default ``COURSE_DIR / "solutions.toml"``).
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ParameterError
+        If the file is missing or malformed, or its exercises are not exactly the registered ones.
+    """
+    from .exercises import load_checkers
+    path = Path(path) if path is not None else COURSE_DIR / "solutions.toml"
+    try:
+        with open(path, "rb") as f:
+            table = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"the model solutions {path} cannot be read: {exc}") from None
+    registered = set(load_checkers())
+    if set(table) != registered:
+        raise ParameterError(f"{path}: solutions without an exercise {sorted(set(table) - registered)}, "
+                             f"exercises without a solution {sorted(registered - set(table))}")
+    out = {}
+    for eid, entry in table.items():
+        code = entry.get("solution") if isinstance(entry, dict) else None
+        cases = entry.get("hidden_cases", []) if isinstance(entry, dict) else None
+        if not isinstance(code, str) or not isinstance(cases, list) or \
+                not all(isinstance(c, list) for c in cases):
+            raise ParameterError(f"{path}: [{eid!r}] needs solution = '''code''' and optionally "
+                                 f"hidden_cases = a list of argument lists")
+        out[eid] = Solution(code.strip("\n") + "\n", tuple(tuple(c) for c in cases))
+    return out
 
 
 def assignment_name(notebook: str) -> str:
@@ -85,20 +152,24 @@ def _meta(grade_id: str, solution: bool, grade: bool, points: int = 0) -> dict:
     return meta
 
 
-def _solution_cell(cell, ex) -> None:
+def _solution_cell(cell, ex, solution: Solution) -> None:
     pattern = re.compile(rf"^{re.escape(ex.variable)}\s*=\s*None\b.*$", re.M)
     line = pattern.search(cell.source)
-    region = "\n### BEGIN SOLUTION\n" + ex.solution.rstrip("\n") + "\n### END SOLUTION"
+    region = "\n### BEGIN SOLUTION\n" + solution.code.rstrip("\n") + "\n### END SOLUTION"
     cell.source = cell.source[:line.end()] + region + cell.source[line.end():]
     cell.metadata["nbgrader"] = _meta(f"answer_{ex.id.replace('.', '_')}", True, False)
     cell.outputs, cell.execution_count = [], None
 
 
-def _test_cell(nbformat, ex):
-    src = (f"# Autograded test of exercise {ex.id} ({ex.points} point{'s' if ex.points > 1 else ''}): "
-           f"its check must say \"correct\".\n"
+def _test_cell(nbformat, ex, solution: Solution):
+    call = f"hidden_test({ex.id!r}, {ex.variable}"
+    if solution.hidden_cases:
+        call += f", model={solution.code!r}, cases={list(solution.hidden_cases)!r}"
+    src = (f"# Autograded test of exercise {ex.id} ({ex.points} point{'s' if ex.points > 1 else ''}), "
+           f"run by the autograder.\n"
            f"### BEGIN HIDDEN TESTS\n"
-           f"assert check({ex.id!r}, {ex.variable}, show=False), 'exercise {ex.id} is not correct'\n"
+           f"from workbook.teaching.exercises.hidden import hidden_test\n"
+           f"{call})\n"
            f"### END HIDDEN TESTS")
     cell = nbformat.v4.new_code_cell(src)
     cell.id = f"test-{ex.id.replace('.', '-')}"
@@ -106,7 +177,7 @@ def _test_cell(nbformat, ex):
     return cell
 
 
-def source_notebook(nb, exercises):
+def source_notebook(nb, exercises, solutions: dict):
     """The nbgrader source version of ``nb`` (a copy; ``nb`` is not changed).
 
     Parameters
@@ -115,6 +186,8 @@ def source_notebook(nb, exercises):
         The notebook as committed.
     exercises : sequence of Exercise
         Its registered exercises.
+    solutions : dict
+        ``{id: Solution}`` (:func:`load_solutions`), one for each of ``exercises``.
 
     Returns
     -------
@@ -122,6 +195,7 @@ def source_notebook(nb, exercises):
     """
     import nbformat
     out = copy.deepcopy(nb)
+    out.cells = [c for c in out.cells if REVEAL_TAG not in c.get("metadata", {}).get("tags", [])]
     if out.nbformat_minor < 5:                    # cell ids (the test cells have one) need 4.5
         out.nbformat_minor = 5
         for k, cell in enumerate(out.cells):
@@ -129,8 +203,8 @@ def source_notebook(nb, exercises):
     order = sorted(exercises, key=lambda e: answer_cell_index(out, e.variable), reverse=True)
     for ex in order:                              # from the back: earlier indices stay valid
         i = answer_cell_index(out, ex.variable)
-        _solution_cell(out.cells[i], ex)
-        out.cells.insert(i + 1, _test_cell(nbformat, ex))
+        _solution_cell(out.cells[i], ex, solutions[ex.id])
+        out.cells.insert(i + 1, _test_cell(nbformat, ex, solutions[ex.id]))
         if "from workbook.teaching.exercises import check" not in "".join(c.source for c in out.cells[:i]):
             raise ParameterError(f"the notebook must import check from workbook.teaching.exercises before "
                                  f"exercise {ex.id}")
@@ -140,7 +214,7 @@ def source_notebook(nb, exercises):
     return out
 
 
-def build_sources(course_dir=None, notebooks=None, notebook_dir=None) -> dict:
+def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=None) -> dict:
     """Write the nbgrader source notebooks ``<course_dir>/source/<assignment>/<notebook>.ipynb``.
 
     Parameters
@@ -151,6 +225,8 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None) -> dict:
         Notebook stems to build (default: every notebook with a registered exercise).
     notebook_dir : path-like, optional
         Where the notebooks are (default: the repository's ``notebooks/``).
+    solutions : path-like, optional
+        The model solutions (default the course kit's ``course/solutions.toml``, :func:`load_solutions`).
 
     Returns
     -------
@@ -163,6 +239,7 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None) -> dict:
     from .exercises import load_checkers
     course = Path(course_dir) if course_dir is not None else COURSE_DIR
     src_dir = Path(notebook_dir) if notebook_dir is not None else NOTEBOOK_DIR
+    solutions = load_solutions(solutions)
     by_nb: dict[str, list] = {}
     for ex in load_checkers().values():
         by_nb.setdefault(ex.notebook, []).append(ex)
@@ -174,7 +251,7 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None) -> dict:
     for stem in wanted:
         nb = nbformat.read(src_dir / f"{stem}.ipynb", as_version=4)
         try:
-            out = source_notebook(nb, by_nb[stem])
+            out = source_notebook(nb, by_nb[stem], solutions)
         except ParameterError as exc:
             problems[stem] = str(exc)
             continue

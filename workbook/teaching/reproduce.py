@@ -275,8 +275,8 @@ def _partI(c: _Context) -> list[Record]:
             _rec("partI.axis_settling_max_s", max(settle), None, "s",
                  "virtual linear axis from -0.6 mm, 10 seeded runs: slowest settling into +-20 um", "05", "sim")]
     from ..partI import frf, load_linear_axis, LinearAxis
-    from ..partI.studies import load_studies
-    p, st = load_linear_axis(), load_studies()
+    from ..partI.study_settings import load_study_settings
+    p, st = load_linear_axis(), load_study_settings()
     amp = max(st.value("frf_amplitudes"))
     fit = frf.frf_experiment(LinearAxis(p, p.coulomb, n_sub=int(st.value("frf_substeps"))), amp, st, p.dt)["fit"]
     out += [_rec("partI.frf_d_per_s", fit.d, 22.15, "1/s",

@@ -6,11 +6,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core.validate import check_int, check_positive
-from .lpsize import SPARSE_BLOCK
 from .model import DesignModel, predict_states
 
-__all__ = ["SPARSE_BLOCK", "LiftedLP", "lifted_lp", "sparse_blocks",
-           "state_scales", "build_problem", "input_floor"]
+__all__ = ["LiftedLP", "lifted_lp", "sparse_blocks", "state_scales", "build_problem", "input_floor"]
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ...core.errors import ParameterError, SolverError
 from ...core.validate import check_int, check_positive
-from .formulation import SPARSE_BLOCK
+from .lpsize import SPARSE_BLOCK
 from ..params import TwoMassParameters, load_two_mass
 from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, solve_lp
 

@@ -19,9 +19,9 @@ import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
 from ...core.validate import check_int, check_positive
-from .formulation import SPARSE_BLOCK, build_problem, input_floor
+from .formulation import build_problem, input_floor
 from ..exact.friction import RigidBound, bang_bound
-from .lpsize import LPSize, problem_size
+from .lpsize import SPARSE_BLOCK, LPSize, problem_size
 from .model import DESIGNS, DesignModel, build_design_model, continuous_model, predict_states
 from ..params import TwoMassParameters
 

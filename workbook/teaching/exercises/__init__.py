@@ -10,6 +10,8 @@ Modules, one concept each (every checker lives here, none in the science layers)
 - :mod:`workbook.teaching.exercises.partII_lp`           the graders of notebooks 08-11 and 13
 - :mod:`workbook.teaching.exercises.partII_experiments`  the graders of notebooks 14 and 15
 - :mod:`workbook.teaching.exercises.partII_margin`       the graders of notebook 16
+- :mod:`workbook.teaching.exercises.hidden`              the hidden test of the graded release (nbgrader):
+  the registered checker plus, for a function answer, inputs the visible check never uses
 
 Importing this package imports every checker module (:data:`CHECKER_MODULES`),
 so that each checker registers in :data:`~workbook.teaching.exercises.grading.EXERCISES`;

@@ -8,8 +8,9 @@ runs top to bottom. It computes its reference from the package, never from a
 stored number.
 
 Every checker registers with :func:`exercise` (the only way into the registry
-:data:`EXERCISES`); each registration carries the code of a model solution,
-from which the nbgrader source notebooks are built. Every answer that should
+:data:`EXERCISES`). The model solutions are not here: they are the course
+kit's (``course/solutions.toml``, read by :mod:`workbook.teaching.course`), so
+the installed package grades an answer without holding one. Every answer that should
 be a number, or several, is read by :func:`parse_number`; :func:`grade_number`,
 :func:`grade_int`, :func:`grade_bool` and :func:`grade_values` turn the usual
 answers into a verdict. :func:`workbook.teaching.exercises.check` is the front end.
@@ -27,8 +28,8 @@ import numpy as np
 
 from ...core.errors import ParameterError
 
-__all__ = ["STATUSES", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "grade_number", "grade_bool",
-           "grade_int", "grade_values"]
+__all__ = ["STATUSES", "SLIPS", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "find_slip",
+           "grade_number", "grade_bool", "grade_int", "grade_values", "check_signature"]
 
 #: The four outcomes of a check.
 STATUSES = ("correct", "close", "wrong", "not attempted")
@@ -84,9 +85,6 @@ class Exercise:
         ``"compute"``, ``"predict"``, ``"design"`` or ``"derive"``.
     checker : callable
         ``checker(answer) -> Verdict``.
-    solution : str
-        Python code of a model solution: assigns the answer variable (named in
-        ``variable``) from the package; used for the nbgrader source version.
     variable : str
         Name of the answer variable in the notebook.
     points : int
@@ -97,7 +95,6 @@ class Exercise:
     notebook: str
     kind: str
     checker: Callable
-    solution: str
     variable: str
     points: int = 1
 
@@ -107,7 +104,7 @@ EXERCISES: dict[str, Exercise] = {}
 _KINDS = ("compute", "predict", "design", "derive")
 
 
-def exercise(id: str, notebook: str, kind: str, solution: str, variable: str | None = None, points: int = 1,
+def exercise(id: str, notebook: str, kind: str, variable: str | None = None, points: int = 1,
              unattempted: str | None = None):
     """Decorator: register ``checker(answer) -> Verdict`` as exercise ``id`` (the one way to register).
 
@@ -119,8 +116,6 @@ def exercise(id: str, notebook: str, kind: str, solution: str, variable: str | N
         File stem of the notebook that poses it.
     kind : {"compute", "predict", "design", "derive"}
         Its kind (graded difficulty).
-    solution : str
-        Model-solution code assigning ``variable`` (computed from the package).
     variable : str, optional
         The answer variable's name in the notebook (default ``answer_<id>`` with ``_`` for ``.``).
     points : int
@@ -143,7 +138,7 @@ def exercise(id: str, notebook: str, kind: str, solution: str, variable: str | N
             raise ParameterError(f"exercise {id!r} registered twice")
         registered = checker if unattempted is None else _unless_none(checker, id, unattempted)
         name = variable if variable is not None else "answer_" + id.replace(".", "_")
-        EXERCISES[id] = Exercise(id, notebook, kind, registered, solution, name, int(points))
+        EXERCISES[id] = Exercise(id, notebook, kind, registered, name, int(points))
         return registered
     return deco
 
@@ -203,8 +198,111 @@ def parse_number(answer, size: int | None = 1):
     return float(values[0]) if size == 1 else values
 
 
+#: The usual slips a numeric answer is tested for before it is called wrong: ``(factor, what it says)``.
+#: An answer equal to ``factor`` times the reference (within 1 %, or the correct tolerance if wider) is
+#: that slip; of several that fit, the closest names it.
+SLIPS = (
+    (-1.0, "the sign is wrong"),
+    (2.0, "a factor 2 too large"),
+    (0.5, "a factor 2 too small"),
+    (1e3, "a factor 1000 too large: given in a unit 1000 times smaller (mm for m, ms for s, mrad for rad)?"),
+    (1e-3, "a factor 1000 too small: given in a unit 1000 times larger (m for mm, s for ms)?"),
+    (1e6, "a factor 10^6 too large: given in micro-units (µm for m, µs for s)?"),
+    (1e-6, "a factor 10^6 too small: given in m or s where µm or µs are asked?"),
+    (2 * math.pi, "a factor 2π too large: rad/s where Hz is asked?"),
+    (1 / (2 * math.pi), "a factor 2π too small: Hz where rad/s is asked?"),
+    (60.0, "a factor 60 too large: per minute where per second is asked?"),
+    (1 / 60.0, "a factor 60 too small: per second where per minute is asked?"),
+    (180 / math.pi, "a factor 180/π too large: degrees where radians are asked?"),
+    (math.pi / 180, "a factor π/180 too small: radians where degrees are asked?"),
+)
+
+
+def find_slip(value, reference, rel: float = 0.01, named=None) -> str | None:
+    """The usual slip that turns ``reference`` into ``value``, or ``None``.
+
+    Parameters
+    ----------
+    value, reference : float or array_like
+        The student's answer and the reference (same shape); compared entry by entry, relative to the
+        largest entry of the slipped reference.
+    rel : float
+        Relative tolerance of a match, > 0.
+    named : dict, optional
+        ``{description: value}`` of named wrong answers (e.g. the value of a method the exercise rules
+        out), tried first.
+
+    Returns
+    -------
+    str or None
+        What the slip is, in words (never the reference itself).
+    """
+    a = np.asarray(value, dtype=float).reshape(-1)
+    r = np.asarray(reference, dtype=float).reshape(-1)
+
+    def deviation(x, y) -> float:
+        """Largest difference relative to the largest entry of ``y`` (inf if the shapes differ)."""
+        y = np.asarray(y, dtype=float).reshape(-1)
+        scale = float(np.max(np.abs(y))) if y.size else 0.0
+        return float(np.max(np.abs(x - y))) / scale if y.shape == x.shape and scale > 0 else math.inf
+
+    def near(x, y) -> bool:
+        return deviation(x, y) <= rel
+    for what, wrong in (named or {}).items():
+        if near(a, wrong):
+            return what
+    fits = [(deviation(a, factor * r), what) for factor, what in SLIPS]
+    best = min(fits, key=lambda f: f[0])
+    return best[1] if best[0] <= rel else None
+
+
+def _slip_verdict(exercise_id: str, value, reference, rel_correct: float, unit: str, hint: str,
+                  named) -> Verdict | None:
+    slip = find_slip(value, reference, max(0.01, rel_correct))
+    for what, wrong in (named or {}).items():        # as exact as a correct answer would be
+        if find_slip(value, reference, rel_correct, {what: wrong}) == what:
+            slip = what
+    if slip is None:
+        return None
+    return Verdict(exercise_id, "wrong", f"{slip} (the answer is wanted in {unit}). {hint}")
+
+
+def check_signature(exercise_id: str, answer, arity: int, what: str) -> Verdict | None:
+    """A *wrong* verdict if the function ``answer`` cannot take ``arity`` positional arguments, else ``None``.
+
+    Parameters
+    ----------
+    exercise_id : str
+        The exercise.
+    answer : callable
+        The student's function.
+    arity : int
+        How many positional arguments the exercise calls it with.
+    what : str
+        The signature asked for, as shown to the student (e.g. ``"f(v, alpha)"``).
+
+    Returns
+    -------
+    Verdict or None
+    """
+    import inspect
+    try:
+        inspect.signature(answer).bind(*range(arity))
+    except TypeError:
+        try:
+            shown = f"{getattr(answer, '__name__', 'your function')}{inspect.signature(answer)}"
+        except (TypeError, ValueError):
+            shown = "your function"
+        return Verdict(exercise_id, "wrong", f"the exercise calls {what} with {arity} argument"
+                                             f"{'s' if arity != 1 else ''}; {shown} cannot take them")
+    except ValueError:                                # no signature to read (a builtin): let the call decide
+        return None
+    return None
+
+
 def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: str,
-                 rel_correct: float = 1e-3, rel_close: float = 0.05, abs_tol: float = 0.0) -> Verdict:
+                 rel_correct: float = 1e-3, rel_close: float = 0.05, abs_tol: float = 0.0,
+                 named: dict | None = None) -> Verdict:
     """Grade a numeric answer against a reference computed by the checker.
 
     Parameters
@@ -223,10 +321,14 @@ def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: st
         Relative error up to which the answer is correct, resp. close.
     abs_tol : float
         Absolute error always accepted as correct (for references near 0).
+    named : dict, optional
+        ``{description: value}``: named wrong answers (e.g. the value a ruled-out method gives),
+        recognised before the usual slips of :data:`SLIPS` (see :func:`find_slip`).
 
     Returns
     -------
     Verdict
+        A wrong answer that is one of the named ones or a usual slip gets a hint naming it.
     """
     if answer is None:
         return Verdict(exercise_id, "not attempted", f"set the answer (a number in {unit}) and run the cell again")
@@ -240,6 +342,9 @@ def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: st
     rel = err / abs(reference) if reference != 0 else math.inf
     if err <= abs_tol or rel <= rel_correct:
         return Verdict(exercise_id, "correct", f"{v:.6g} {unit}")
+    slipped = _slip_verdict(exercise_id, v, reference, rel_correct, unit, hint, named)
+    if slipped is not None:
+        return slipped
     if rel <= rel_close:
         return Verdict(exercise_id, "close", f"within {100 * rel:.2g} % of the reference; check rounding or "
                                              f"the last step ({hint})")
@@ -247,7 +352,7 @@ def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: st
 
 
 def grade_values(exercise_id: str, answer, reference, unit: str, hint: str, rel_correct: float,
-                 rel_close: float) -> Verdict:
+                 rel_close: float, named: dict | None = None) -> Verdict:
     """Grade a number or a tuple of numbers against a reference, relative to its largest entry.
 
     Parameters
@@ -264,6 +369,9 @@ def grade_values(exercise_id: str, answer, reference, unit: str, hint: str, rel_
         Shown with *close* and *wrong* (points to an equation, not the answer).
     rel_correct, rel_close : float
         Tolerances for *correct* and *close*, relative to the largest reference entry.
+    named : dict, optional
+        ``{description: values}``: named wrong answers, recognised before the usual slips
+        (:func:`find_slip`; a slip applies to every entry at once).
 
     Returns
     -------
@@ -280,6 +388,9 @@ def grade_values(exercise_id: str, answer, reference, unit: str, hint: str, rel_
     if err <= rel_correct * scale:
         shown = f"{a[0]:.6g}" if a.size == 1 else np.array2string(a, precision=5)
         return Verdict(exercise_id, "correct", f"{shown} {unit}")
+    slipped = _slip_verdict(exercise_id, a, r, rel_correct, unit, hint, named)
+    if slipped is not None:
+        return slipped
     if err <= rel_close * scale:
         return Verdict(exercise_id, "close", f"within {100 * err / scale:.2g} % of the reference; {hint}")
     return Verdict(exercise_id, "wrong", hint)

@@ -33,10 +33,7 @@ def _fine_profile(p, u_fine):
 
 # -- notebook 14 ---------------------------------------------------------------------------------
 
-@exercise("14.1", _NB14, "compute", unattempted=_NONE, solution=(
-    _NOM + "from workbook.partII.experiments.testbed import Variation, draw_run, virtual_run\n"
-    "run = virtual_run(p, decimate(u, 5), 0.005, draw_run(Variation.none(), 0, 0), 0.5)\n"
-    "answer_14_1 = run.spring_torque(p.k).max()"))
+@exercise("14.1", _NB14, "compute", unattempted=_NONE)
 def _ex_14_1(answer, u_fine=None, params=None) -> Verdict:
     """The largest spring torque ``k |theta1 - theta2|`` (N m) of the decimated nominal profile.
 
@@ -50,10 +47,7 @@ def _ex_14_1(answer, u_fine=None, params=None) -> Verdict:
                         "the 5 ms profile, not the 1 ms one, and take the max", 0.01, 0.1)
 
 
-@exercise("14.2", _NB14, "predict", points=2, unattempted=_NONE, solution=(
-    _NOM + "import numpy as np\nfrom workbook.partII.experiments.testbed import JITTER_POOL, RunDraw, virtual_run\n"
-    "more_friction = RunDraw(0, 1.05, 0.0, 0.0, 1.0, np.zeros(JITTER_POOL))   # fc, fs * 1.05 only\n"
-    "answer_14_2 = virtual_run(p, u, p.T, more_friction, 0.5).final_error"))
+@exercise("14.2", _NB14, "predict", points=2, unattempted=_NONE)
 def _ex_14_2(answer, u_fine=None, params=None) -> Verdict:
     """The steady-state error (rad) of the 1 ms nominal profile on a plant with 5 % more friction.
 
@@ -66,8 +60,7 @@ def _ex_14_2(answer, u_fine=None, params=None) -> Verdict:
                         "and read theta1 at rest minus x_f: the sign says short or long", 0.02, 0.2)
 
 
-@exercise("14.3", _NB14, "design", points=2, unattempted=_NONE, solution=(
-    _NOM + "answer_14_3 = min_time(p, T=0.005).u   # designed at the loop's 5 ms: (6) holds there"))
+@exercise("14.3", _NB14, "design", points=2, unattempted=_NONE)
 def _ex_14_3(answer, u_fine=None, params=None) -> Verdict:
     """A 5 ms profile ``u5`` (N m) that misses the target at ``t_f`` by less than half of ``u[::5]``'s miss.
 
@@ -91,10 +84,7 @@ def _ex_14_3(answer, u_fine=None, params=None) -> Verdict:
 
 # -- notebook 15 ---------------------------------------------------------------------------------
 
-@exercise("15.1", _NB15, "compute", unattempted=_NONE, solution=(
-    "from workbook.partII import load_two_mass\nfrom workbook.partII.experiments.pulse_sizing import plan_pulse\n"
-    "n, U, _ = plan_pulse(0.02, 0.0, load_two_mass(), 0.005, sizing='rigid')\n"
-    "answer_15_1 = (n * 0.005, U)"))
+@exercise("15.1", _NB15, "compute", unattempted=_NONE)
 def _ex_15_1(answer, params=None) -> Verdict:
     """``(width_s, amplitude_Nm)`` of the PAPWC pulse at 5 ms that moves mass 1 by 0.02 rad.
 
@@ -106,8 +96,7 @@ def _ex_15_1(answer, params=None) -> Verdict:
                         "amplitude is positive for a forward move", 1e-3, 0.05)
 
 
-@exercise("15.2", _NB15, "predict", points=2, unattempted=_NONE, solution=(
-    "from workbook.partII.lp.mip import analytic_min_time\nanswer_15_2 = analytic_min_time()[0]"))
+@exercise("15.2", _NB15, "predict", points=2, unattempted=_NONE)
 def _ex_15_2(answer) -> Verdict:
     """The analytic minimum time (s) of Driessen & Sadegh's first example, eq. (M3)."""
     return grade_values("15.2", answer, analytic_min_time()[0], "s", "stop at full reverse input, then "
@@ -115,8 +104,7 @@ def _ex_15_2(answer) -> Verdict:
                         1e-4, 0.02)
 
 
-@exercise("15.3", _NB15, "design", points=2, unattempted=_NONE, solution=(
-    "answer_15_3 = {'band': 0.002, 'max_pulses': 4}   # 2 mrad: above the resolution (F2)"))
+@exercise("15.3", _NB15, "design", points=2, unattempted=_NONE)
 def _ex_15_3(answer, u_loop=None, params=None) -> Verdict:
     """``{"band": rad, "max_pulses": int}``: 90 % of 10 runs (seed 1) end within 10 mrad, <= 4 pulses on average.
 

@@ -19,7 +19,7 @@ from ...partII import (FAST_SOLVERS, decimate, design_model, discretize, fc_sens
                        rigid_pulse_displacement, sensitivity_matrices_paper, simulate_stickslip, stiffness_sweep,
                        verify_profile)
 from ...partII.experiments.creep_margin import SURVIVE_FACTOR, eps_cap, exact_misses, linear_miss
-from .grading import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
+from .grading import Verdict, exercise, find_slip, grade_bool, grade_int, grade_number, parse_number
 
 __all__: list[str] = []
 
@@ -70,13 +70,13 @@ def _vector(eid, answer, ref, hint, wrong_refs=()):
     for other, why in wrong_refs:
         if np.allclose(a, other, rtol=1e-6, atol=1e-9 * scale):
             return Verdict(eid, "wrong", why)
-    return Verdict(eid, "wrong", hint)
+    slip = find_slip(a, ref)
+    return Verdict(eid, "wrong", hint if slip is None else f"{slip}. {hint}")
 
 
 # -- notebook 08 ---------------------------------------------------------------------------------
 
-@exercise("8.1", _NB["8"], "compute", unattempted=_NONE["8.1"], solution=(
-    "answer_8_1 = load_two_mass().plant().omega_n"))
+@exercise("8.1", _NB["8"], "compute", unattempted=_NONE["8.1"])
 def _ex_8_1(answer):
     """Natural frequency of the slipping two-mass system (rad/s)."""
     return grade_number("8.1", answer, _params().plant().omega_n, "rad/s",
@@ -84,9 +84,7 @@ def _ex_8_1(answer):
                         "theta1 - theta2 oscillates with the reduced inertia")
 
 
-@exercise("8.2", _NB["8"], "predict", unattempted=_NONE["8.2"], solution=(
-    "p = load_two_mass()\n"
-    "answer_8_2 = rigid_pulse_displacement(0.06, p.Umax, p.J1 + p.J2, p.fc)"))
+@exercise("8.2", _NB["8"], "predict", unattempted=_NONE["8.2"])
 def _ex_8_2(answer):
     """PWC displacement (rad) of the lumped rigid body for the demo's first pulse (Umax, 60 ms)."""
     p = _params()
@@ -95,9 +93,7 @@ def _ex_8_2(answer):
                         "coast on friction alone; J is the sum of both inertias")
 
 
-@exercise("8.3", _NB["8"], "derive", unattempted=_NONE["8.3"], solution=(
-    "p = load_two_mass()\n"
-    "answer_8_3 = rigid_body_min_time(p.J1 + p.J2, p.Umax, p.fc, 0.5).t_min"))
+@exercise("8.3", _NB["8"], "derive", unattempted=_NONE["8.3"])
 def _ex_8_3(answer):
     """Rigid-body bound of the LP's model (s) for a half-radian manoeuvre."""
     p = _params()
@@ -106,9 +102,7 @@ def _ex_8_3(answer):
                         "of the two triangle areas under the velocity")
 
 
-@exercise("8.4", _NB["8"], "design", unattempted=_NONE["8.4"], solution=(
-    "p = load_two_mass()\n"
-    "answer_8_4 = papwc_pulse(0.1, p.Umax, p.J1 + p.J2, p.fc, 0.005)[1]"))
+@exercise("8.4", _NB["8"], "design", unattempted=_NONE["8.4"])
 def _ex_8_4(answer):
     """PAPWC: amplitude (N m) of the whole-sample pulse (5 ms samples) that moves the rigid body 0.1 rad."""
     p = _params()
@@ -119,10 +113,7 @@ def _ex_8_4(answer):
 
 # -- notebook 09 ---------------------------------------------------------------------------------
 
-@exercise("9.1", _NB["9"], "derive", unattempted=_NONE["9.1"], solution=(
-    "m = design_model(load_two_mass().replace(x_f=0.05, T=0.005))\n"
-    "AB = [(np.linalg.matrix_power(m.Ad, j) @ m.Bd)[2] for j in range(5)]\n"
-    "answer_9_1 = -np.array(AB[::-1] + [0.0])"))
+@exercise("9.1", _NB["9"], "derive", unattempted=_NONE["9.1"])
 def _ex_9_1(answer):
     """The last row (row N = 6) of V in eq. (7), corrected, for the small problem of notebook 09."""
     m = design_model(_params(**_SMALL))
@@ -134,9 +125,7 @@ def _ex_9_1(answer):
                    [(printed, "that is the row as printed; notebook 09 states the erratum of eq. (7)")])
 
 
-@exercise("9.2", _NB["9"], "compute", unattempted=_NONE["9.2"], solution=(
-    "m = design_model(load_two_mass().replace(x_f=0.05, T=0.005))\n"
-    "answer_9_2 = int(np.count_nonzero(lifted_lp(m, 100).V))"))
+@exercise("9.2", _NB["9"], "compute", unattempted=_NONE["9.2"])
 def _ex_9_2(answer):
     """Number of nonzero entries of V in eq. (7) for N = 100."""
     ref = int(np.count_nonzero(lifted_lp(design_model(_params(**_SMALL)), 100).V))
@@ -144,10 +133,7 @@ def _ex_9_2(answer):
                      "those of each lower-triangular row, and add", close=2)
 
 
-@exercise("9.3", _NB["9"], "predict", unattempted=_NONE["9.3"], solution=(
-    "p = load_two_mass().replace(x_f=0.05, T=0.005)\n"
-    "rb = rigid_body_min_time(p.J1 + p.J2, p.Umax, p.fc, p.x_f).t_min\n"
-    "answer_9_3 = math.ceil(rb / p.T)"))
+@exercise("9.3", _NB["9"], "predict", unattempted=_NONE["9.3"])
 def _ex_9_3(answer):
     """Smallest N the rigid-body bound allows for the small problem (0.05 rad, T = 5 ms)."""
     p = _params(**_SMALL)
@@ -156,11 +142,7 @@ def _ex_9_3(answer):
                      "of samples that covers it", close=1)
 
 
-@exercise("9.4", _NB["9"], "design", unattempted=_NONE["9.4"], solution=(
-    "from scipy.optimize import brentq\n"
-    "p = load_two_mass()\n"
-    "J = p.J1 + p.J2\n"
-    "answer_9_4 = brentq(lambda U: rigid_body_min_time(J, U, p.fc, 0.05).t_min - 0.2, 1.01 * p.fc, 100 * p.Umax)"))
+@exercise("9.4", _NB["9"], "design", unattempted=_NONE["9.4"])
 def _ex_9_4(answer):
     """Umax (N m) for which the small manoeuvre's rigid-body bound is 0.2 s."""
 
@@ -172,14 +154,7 @@ def _ex_9_4(answer):
 
 # -- notebook 10 ---------------------------------------------------------------------------------
 
-@exercise("10.1", _NB["10"], "compute", unattempted=_NONE["10.1"], solution=(
-    "res = min_time(load_two_mass(), solvers=FAST_SOLVERS)\n"
-    "lo, hi = int(res.lower_bound / res.T), int(1.3 * res.N)\n"
-    "answer_10_1 = 0\n"
-    "while hi - lo > 1:\n"
-    "    mid = (lo + hi) // 2\n"
-    "    answer_10_1 += 1\n"
-    "    lo, hi = (lo, mid) if mid >= res.N else (mid, hi)"))
+@exercise("10.1", _NB["10"], "compute", unattempted=_NONE["10.1"])
 def _ex_10_1(answer):
     """LPs of the paper's plain bisection from the bracket of notebook 10."""
     r = _design()
@@ -191,9 +166,7 @@ def _ex_10_1(answer):
                      "count halvings until it is one sample wide", close=1)
 
 
-@exercise("10.2", _NB["10"], "compute", unattempted=_NONE["10.2"], solution=(
-    "res = min_time(load_two_mass(), solvers=FAST_SOLVERS)\n"
-    "answer_10_2 = verify_profile(load_two_mass(), res.u, res.T, t_after=0.0).min_omega1_interior[0]"))
+@exercise("10.2", _NB["10"], "compute", unattempted=_NONE["10.2"])
 def _ex_10_2(answer):
     """Lowest interior local minimum of omega1 (rad/s), exact plant, nominal profile (FAST_SOLVERS)."""
     r = _design()
@@ -203,10 +176,7 @@ def _ex_10_2(answer):
                         rel_correct=1e-2, rel_close=0.2)
 
 
-@exercise("10.3", _NB["10"], "predict", unattempted=_NONE["10.3"], solution=(
-    "res = min_time(load_two_mass(), solvers=FAST_SOLVERS)\n"
-    "sel = np.nonzero((res.x[2, :-1] < 0.02) & (np.arange(res.N) > 10) & (res.u > 1.2 * load_two_mass().fc))[0]\n"
-    "answer_10_3 = -load_two_mass().k * res.x[3, sel[len(sel) // 2]]"))
+@exercise("10.3", _NB["10"], "predict", unattempted=_NONE["10.3"])
 def _ex_10_3(answer):
     """Slope du/dt (N m/s) of the spring-compensation ramp, predicted from omega2; graded on the LP's ramp."""
     r, p = _design(), _params()
@@ -227,13 +197,7 @@ def _umax_for(t_target, T):
     return hi
 
 
-@exercise("10.4", _NB["10"], "design", unattempted=_NONE["10.4"], solution=(
-    "lo, hi = load_two_mass().Umax, 3 * load_two_mass().Umax\n"
-    "while hi / lo - 1 > 1e-3:\n"
-    "    mid = 0.5 * (lo + hi)\n"
-    "    t = min_time(load_two_mass().replace(Umax=mid), T=0.005, solvers=FAST_SOLVERS).t_min\n"
-    "    lo, hi = (lo, mid) if t <= 0.72 else (mid, hi)\n"
-    "answer_10_4 = hi"))
+@exercise("10.4", _NB["10"], "design", unattempted=_NONE["10.4"])
 def _ex_10_4(answer):
     """Smallest Umax (N m) with which the LP at T = 5 ms reaches 1 rad in at most 0.72 s."""
     U = parse_number(answer)
@@ -250,10 +214,7 @@ def _ex_10_4(answer):
                    "cross-check cell bisects on N the same way)")
 
 
-@exercise("10.5", _NB["10"], "predict", unattempted=_NONE["10.5"], solution=(
-    "res = min_time(load_two_mass(), solvers=FAST_SOLVERS)\n"
-    "v = verify_profile(load_two_mass(), decimate(res.u, 5), 5 * res.T, t_after=0.0)\n"
-    "answer_10_5 = bool(abs(v.final_error[0]) < 1e-3)"))
+@exercise("10.5", _NB["10"], "predict", unattempted=_NONE["10.5"])
 def _ex_10_5(answer):
     """True/False: the 5 ms export of the 1 ms profile brings mass 1 within 1 mrad of x_f at t_f."""
     r = _design()
@@ -265,9 +226,7 @@ def _ex_10_5(answer):
 
 # -- notebook 11 ---------------------------------------------------------------------------------
 
-@exercise("11.1", _NB["11"], "derive", unattempted=_NONE["11.1"], solution=(
-    "p = load_two_mass()\n"
-    "answer_11_1 = [-1 / p.J2, 1 / p.J2, p.k / p.J1 + p.k / p.J2]"))
+@exercise("11.1", _NB["11"], "derive", unattempted=_NONE["11.1"])
 def _ex_11_1(answer):
     """Third row of the stiffness matrix of eq. (16), corrected (coefficients of theta1, theta2, theta_2s)."""
     plant = _params().plant()
@@ -277,11 +236,7 @@ def _ex_11_1(answer):
                    [(printed, "that is the row as printed; derive it from eq. (15) (notebook 11)")])
 
 
-@exercise("11.2", _NB["11"], "predict", unattempted=_NONE["11.2"], solution=(
-    "p = load_two_mass()\n"
-    "Ad, Bd = discretize(p.plant().A, p.plant().B, p.T)\n"
-    "N = min_time(p, solvers=FAST_SOLVERS).N\n"
-    "answer_11_2 = fc_sensitivity(Ad, Bd, N)[0]"))
+@exercise("11.2", _NB["11"], "predict", unattempted=_NONE["11.2"])
 def _ex_11_2(answer):
     """d theta1(t_f)/d fc of the linear model (rad per N m), nominal N, for a constant input."""
     p, N = _params(), _design().N
@@ -303,11 +258,7 @@ def _miss_fc(rel, model):
     return abs(float(x[0]) - p.x_f)
 
 
-@exercise("11.3", _NB["11"], "predict", unattempted=_NONE["11.3"], solution=(
-    "p = load_two_mass()\n"
-    "res = min_time(p, solvers=FAST_SOLVERS)\n"
-    "x = simulate_stickslip(p.plant(fc=1.01 * p.fc, fs=max(p.fs, 1.01 * p.fc)), res.u, res.T).final_state\n"
-    "answer_11_3 = abs(x[0] - p.x_f)"))
+@exercise("11.3", _NB["11"], "predict", unattempted=_NONE["11.3"])
 def _ex_11_3(answer):
     """|theta1(t_f) - x_f| (rad) of the nominal profile on the exact plant with 1 % more Coulomb friction."""
     ref, lin = _miss_fc(0.01, "exact"), _miss_fc(0.01, "slip+")
@@ -320,10 +271,7 @@ def _ex_11_3(answer):
                         "profile with the higher Coulomb level", rel_correct=1e-2)
 
 
-@exercise("11.4", _NB["11"], "predict", unattempted=_NONE["11.4"], solution=(
-    "rob = min_time(load_two_mass(), design='robust', solvers=FAST_SOLVERS)\n"
-    "res = stiffness_sweep(load_two_mass(), {'r': rob.u}, rob.T, [-1e-3, 1e-3, -1e-2, 1e-2]).residual['r']\n"
-    "answer_11_4 = bool(res[:2].max() / res[2:].max() < 0.02)"))
+@exercise("11.4", _NB["11"], "predict", unattempted=_NONE["11.4"])
 def _ex_11_4(answer):
     """True/False: on the exact plant the robust residual falls at least quadratically from 1 % to 0.1 %."""
     r = _design("robust")
@@ -333,11 +281,7 @@ def _ex_11_4(answer):
                       "linear-model curve and the exact one near zero error; what do stick events do?")
 
 
-@exercise("11.5", _NB["11"], "design", unattempted=_NONE["11.5"], solution=(
-    "from workbook.partII.experiments.creep_margin import eps_rule\n"
-    "p = load_two_mass()\n"
-    "N = min_time(p, design='robust', solvers=FAST_SOLVERS).N\n"
-    "answer_11_5 = eps_rule(p, 1e-3 * p.fc, N)"))
+@exercise("11.5", _NB["11"], "design", unattempted=_NONE["11.5"])
 def _ex_11_5(answer):
     """eps (rad/s) of eq. (7) such that the robust profile survives +0.1 % Coulomb friction on the exact plant."""
     eps, p = parse_number(answer), _params()
@@ -363,11 +307,7 @@ def _explorer_run(design, k_err=0.0, f_err=0.0):
     return verify_profile(p, r.u, r.T, t_after=0.5, plant=plant)
 
 
-@exercise("13.1", _NB["13"], "compute", unattempted=_NONE["13.1"], solution=(
-    "from workbook.viz import PartIIExplorer\n"
-    "explorer2 = PartIIExplorer()\n"
-    "explorer2.controls['k_err'].value = 20\n"
-    "answer_13_1 = explorer2.verification.residual_after * 1e3"))
+@exercise("13.1", _NB["13"], "compute", unattempted=_NONE["13.1"])
 def _ex_13_1(answer):
     """Residual vibration after t_f (mrad), explorer at 5 ms, nominal design, stiffness +20 %."""
     return grade_number("13.1", answer, _explorer_run("nominal", k_err=20).residual_after * 1e3, "mrad",
@@ -375,14 +315,7 @@ def _ex_13_1(answer):
                         rel_correct=5e-3)
 
 
-@exercise("13.2", _NB["13"], "compute", unattempted=_NONE["13.2"], solution=(
-    "from workbook.viz import PartIIExplorer\n"
-    "explorer2 = PartIIExplorer()\n"
-    "explorer2.controls['k_err'].value = 20\n"
-    "explorer2.controls['design'].value = 'nominal'\n"
-    "a = explorer2.verification.residual_after\n"
-    "explorer2.controls['design'].value = 'robust'\n"
-    "answer_13_2 = a / explorer2.verification.residual_after"))
+@exercise("13.2", _NB["13"], "compute", unattempted=_NONE["13.2"])
 def _ex_13_2(answer):
     """Ratio nominal / robust of the residual vibration after t_f at stiffness +20 % (explorer, 5 ms)."""
     ref = _explorer_run("nominal", k_err=20).residual_after / _explorer_run("robust", k_err=20).residual_after
@@ -390,13 +323,7 @@ def _ex_13_2(answer):
                         "designs and divide", rel_correct=1e-2)
 
 
-@exercise("13.3", _NB["13"], "predict", unattempted=_NONE["13.3"], solution=(
-    "from workbook.viz import PartIIExplorer\n"
-    "explorer2 = PartIIExplorer()\n"
-    "explorer2.controls['k_err'].value = 0\n"
-    "explorer2.controls['design'].value = 'nominal'\n"
-    "explorer2.controls['f_err'].value = 1\n"
-    "answer_13_3 = explorer2.verification.final_error[0] * 1e3"))
+@exercise("13.3", _NB["13"], "predict", unattempted=_NONE["13.3"])
 def _ex_13_3(answer):
     """Final error of theta1 (mrad, signed) in the explorer: 5 ms, nominal, friction +1 %."""
     return grade_number("13.3", answer, _explorer_run("nominal", f_err=1).final_error[0] * 1e3, "mrad",
@@ -405,17 +332,7 @@ def _ex_13_3(answer):
                         rel_correct=5e-3)
 
 
-@exercise("13.4", _NB["13"], "design", unattempted=_NONE["13.4"], solution=(
-    "from workbook.viz import PartIIExplorer\n"
-    "explorer2 = PartIIExplorer()\n"
-    "explorer2.controls['design'].value = 'robust'\n"
-    "explorer2.controls['f_err'].value = 0\n"
-    "answer_13_4 = 0\n"
-    "for n in range(1, 31):\n"
-    "    explorer2.controls['k_err'].value = -n\n"
-    "    if explorer2.verification.residual_after >= 1e-3:\n"
-    "        break\n"
-    "    answer_13_4 = n"))
+@exercise("13.4", _NB["13"], "design", unattempted=_NONE["13.4"])
 def _ex_13_4(answer):
     """Largest stiffness decrease (whole %) down to which the robust 5 ms design keeps the residual below 1 mrad."""
     ref = 0

@@ -8,6 +8,8 @@ optional keyword ``params`` (default :func:`~workbook.partII.load_two_mass`).
 """
 from __future__ import annotations
 
+import math
+
 from ...core.errors import ParameterError, ParameterTypeError
 from ...partII import load_two_mass, min_time
 from ...partII import rigid_body_min_time
@@ -22,20 +24,22 @@ _P = ("from workbook.partII import load_two_mass, min_time, rigid_body_min_time\
       "from workbook.partII.experiments import creep_margin as margin\np = load_two_mass()\n")
 
 
-@exercise("16.1", _NB, "compute", unattempted=_NONE, solution=(
-    _P + "J = p.J1 + p.J2\n"
-    "answer_16_1 = rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=True).t_min"))
+@exercise("16.1", _NB, "compute", unattempted=_NONE)
 def _ex_16_1(answer, params=None) -> Verdict:
     """The rigid-body minimum time with braking (s)."""
     p = load_two_mass() if params is None else params
-    ref = rigid_body_min_time(p.J1 + p.J2, p.Umax, p.fc, p.x_f, braking=True).t_min
+    J = p.J1 + p.J2
+    ref = rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=True).t_min
+    ruled_out = {"this is the bound without braking (friction against both phases), which the exercise "
+                 "rules out": rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=False).t_min,
+                 "this is the frictionless bound: friction slows the start and helps the braking":
+                 2.0 * math.sqrt(p.x_f * J / p.Umax)}          # bang-bang, +Umax then -Umax, fc = 0
     return grade_values("16.1", answer, ref, "s", "accelerate at (Umax - fc)/J, brake at (Umax + fc)/J: "
-                        "eq. (R2), section 1 of notebook 16 (friction helps the braking)", 1e-3, 0.05)
+                        "eq. (R2), section 1 of notebook 16 (friction helps the braking)", 1e-3, 0.05,
+                        named=ruled_out)
 
 
-@exercise("16.2", _NB, "predict", points=2, unattempted=_NONE, solution=(
-    _P + "r = min_time(p, braking=True)\n"
-    "answer_16_2 = margin.exact_misses(p, r.u, r.T, rel_fc=0.01)[1]   # after settling"))
+@exercise("16.2", _NB, "predict", points=2, unattempted=_NONE)
 def _ex_16_2(answer, params=None) -> Verdict:
     """The exact-plant miss after settling (rad) of the minimum-time profile with braking, 1 % more fc."""
     p = load_two_mass() if params is None else params
@@ -45,9 +49,7 @@ def _ex_16_2(answer, params=None) -> Verdict:
                         "d theta1(t_f)/d fc (eq. (5)); the spring does not cancel it", 0.05, 0.3)
 
 
-@exercise("16.3", _NB, "design", points=2, unattempted=_NONE, solution=(
-    _P + "N = min_time(p, braking=True).N   # rule (C1) for +1 % fc, below the cap (C2):\n"
-    "answer_16_3 = {'eps': margin.eps_rule(p, 0.01 * p.fc, N), 'braking': True}"))
+@exercise("16.3", _NB, "design", points=2, unattempted=_NONE)
 def _ex_16_3(answer, params=None) -> Verdict:
     """``{"eps": rad/s, "braking": bool}``: the minimum-time profile survives +1 % Coulomb friction (exact plant)."""
     p = load_two_mass() if params is None else params

@@ -19,10 +19,7 @@ from .partI_basics import _NB, _X0, _ideal_rho
 __all__: list[str] = []
 
 
-@exercise("4.1", _NB[4], "predict", variable="answer_4_1", solution=(
-    "from workbook.partI import numerical_example, run_numerical_example\n"
-    "res = run_numerical_example(numerical_example())\n"
-    "answer_4_1 = next(e.v_before for e in res[(0.9, 'ideal')].events if e.control == 'i')"))
+@exercise("4.1", _NB[4], "predict", variable="answer_4_1")
 def _ex_4_1(answer) -> Verdict:
     """Velocity (m/s) of the first zero crossing in the numerical example (before any impulse)."""
     from ...partI import numerical_example
@@ -33,10 +30,7 @@ def _ex_4_1(answer) -> Verdict:
                         "the results; the free-motion line of eq. (14) at the two damping bounds brackets it")
 
 
-@exercise("4.2", _NB[4], "predict", variable="answer_4_2", points=2, solution=(
-    "from workbook.partI import DampedMass, ImpulseLaw, simulate_ideal\n"
-    "law = ImpulseLaw(0.75, 10.0, v_stop=1e-6, x_deadband=1e-3)\n"
-    "answer_4_2 = simulate_ideal(DampedMass(27.5), law, [-0.3, 0.0], 5.0).count('ii')"))
+@exercise("4.2", _NB[4], "predict", variable="answer_4_2", points=2)
 def _ex_4_2(answer) -> Verdict:
     """Kicks of control (ii) from rest at -0.3 m, D = 27.5 1/s, beta = 10 1/s, until |x| <= 1 mm."""
     law = ImpulseLaw(0.75, 10.0, v_stop=1e-6, x_deadband=1e-3)
@@ -51,10 +45,7 @@ def _alpha_for_rho(rho: float, beta: float, D: float) -> float:
     return brentq(lambda a: _ideal_rho(a, beta, D) - rho, 0.5 + 1e-6, 1.0 - 1e-6, xtol=1e-12)
 
 
-@exercise("4.3", _NB[4], "design", variable="answer_4_3", points=2, solution=(
-    "from scipy.optimize import brentq\n"
-    "from workbook.partI import cycle_ratio\n"
-    "answer_4_3 = brentq(lambda a: cycle_ratio(a, 20.0, 20.0) - 0.5, 0.5 + 1e-9, 1 - 1e-9)"))
+@exercise("4.3", _NB[4], "design", variable="answer_4_3", points=2)
 def _ex_4_3(answer) -> Verdict:
     """Largest alpha for beta = 20 1/s such that every cycle shrinks |x*| at least by half, D in [20, 35] 1/s."""
     return grade_number("4.3", answer, _alpha_for_rho(0.5, 20.0, 20.0), "-", "notebook 03, the convergence "
@@ -88,12 +79,7 @@ def _ref_5_4() -> int:
     return next((k for k in range(1, len(t)) if t[k] - t[k - 1] > 1.5 * p.dt), len(t))
 
 
-@exercise("5.1", _NB[5], "predict", variable="answer_5_1", points=2, solution=(
-    "import dataclasses\n"
-    "from workbook import partI as la\n"
-    "p = la.load_linear_axis()\n"
-    "run = la.rank_runs(la.case_runs(p, -0.6, n=10, seed=0))['best'][0]\n"
-    "answer_5_1 = la.controlled_run(dataclasses.replace(p, holdoff=0.0), run, -0.6)[0].n_events"))
+@exercise("5.1", _NB[5], "predict", variable="answer_5_1", points=2)
 def _ex_5_1(answer) -> Verdict:
     """Impulses of the best run from -0.6 mm (notebook 05, seed 0) without the detector hold-off."""
     return grade_int("5.1", answer, _ref_5_1(), "notebook 05, section 3: the ranked runs from the first start "
@@ -101,10 +87,7 @@ def _ex_5_1(answer) -> Verdict:
                      "the impulses as the cell after section 3 does")
 
 
-@exercise("5.2", _NB[5], "derive", variable="answer_5_2", solution=(
-    "from workbook import partI as la\n"
-    "p = la.load_linear_axis()\n"
-    "answer_5_2 = la.crossing_velocity(p.D, 0.0, -0.6, p.v0)"))
+@exercise("5.2", _NB[5], "derive", variable="answer_5_2")
 def _ex_5_2(answer) -> Verdict:
     """Crossing velocity (mm/s) of the nominal model (no friction) from -0.6 mm at 50 mm/s."""
     from ...partI import crossing_velocity, load_linear_axis
@@ -114,10 +97,7 @@ def _ex_5_2(answer) -> Verdict:
                         "line of eq. (14) of notebook 01", rel_correct=1e-4)
 
 
-@exercise("5.3", _NB[5], "compute", variable="answer_5_3", solution=(
-    "from workbook import partI as la\n"
-    "p = la.load_linear_axis()\n"
-    "answer_5_3 = p.gain * p.u_max * p.dt"))
+@exercise("5.3", _NB[5], "compute", variable="answer_5_3")
 def _ex_5_3(answer) -> Verdict:
     """Velocity change (mm/s) of one 500 us sample at full torque, damping neglected over the sample."""
     from ...partI import load_linear_axis
@@ -128,13 +108,7 @@ def _ex_5_3(answer) -> Verdict:
                         rel_close=5e-2)
 
 
-@exercise("5.4", _NB[5], "predict", variable="answer_5_4", points=2, solution=(
-    "from workbook import partI as la\n"
-    "p = la.load_linear_axis()\n"
-    "run = la.rank_runs(la.case_runs(p, -0.6, n=10, seed=0))['best'][0]\n"
-    "res, ctrl = la.controlled_run(p, run, -0.6)\n"
-    "t = [t for t, u in ctrl.pulses]\n"
-    "answer_5_4 = next((k for k in range(1, len(t)) if t[k] - t[k - 1] > 1.5 * p.dt), len(t))"))
+@exercise("5.4", _NB[5], "predict", variable="answer_5_4", points=2)
 def _ex_5_4(answer) -> Verdict:
     """Samples of the first pulse train (control (i) at the first crossing), best run from -0.6 mm."""
     return grade_int("5.4", answer, _ref_5_4(), "notebook 05, section 3: the first impulse's area is given by eq. "
@@ -143,9 +117,7 @@ def _ex_5_4(answer) -> Verdict:
 
 
 # ---------------------------------------------------------------- notebook 12: the explorer
-@exercise("12.1", _NB[12], "compute", variable="answer_12_1", solution=(
-    "from workbook.partI import beta_interval\n"
-    "answer_12_1 = beta_interval(0.9, 20.0, 35.0)[1]"))
+@exercise("12.1", _NB[12], "compute", variable="answer_12_1")
 def _ex_12_1(answer) -> Verdict:
     """Upper edge of beta (1/s), read from the explorer's slider to its step, for alpha = 0.9, D in [20, 35]."""
     from scipy.optimize import brentq
@@ -160,22 +132,14 @@ def _settles(beta: float, kind: str) -> bool:
     return not math.isnan(r.settling_time(0.01 * abs(_X0[0])))
 
 
-@exercise("12.2", _NB[12], "predict", variable="answer_12_2", solution=(
-    "import math\n"
-    "from workbook.viz import PartIExplorer\n"
-    "e = PartIExplorer(beta=40.0)\n"
-    "answer_12_2 = not math.isnan(e.result.settling_time(0.003))"))
+@exercise("12.2", _NB[12], "predict", variable="answer_12_2")
 def _ex_12_2(answer) -> Verdict:
     """True/False: the explorer's exact simulation settles with alpha = 0.9, beta = 40 1/s, D in [20, 35]."""
     return grade_bool("12.2", answer, _settles(40.0, "exact"), "notebook 03, the cycle map: evaluate the "
                       "cycle ratio at both damping bounds for this design; then look at the explorer")
 
 
-@exercise("12.3", _NB[12], "predict", variable="answer_12_3", solution=(
-    "import math\n"
-    "from workbook.viz import PartIExplorer\n"
-    "e = PartIExplorer(beta=40.0, kind='sampled')\n"
-    "answer_12_3 = not math.isnan(e.result.settling_time(0.003))"))
+@exercise("12.3", _NB[12], "predict", variable="answer_12_3")
 def _ex_12_3(answer) -> Verdict:
     """True/False: the same design settles with the explorer's sampled law at 10 kHz."""
     return grade_bool("12.3", answer, _settles(40.0, "sampled"), "notebook 03, the side-by-side cell of "
@@ -183,9 +147,7 @@ def _ex_12_3(answer) -> Verdict:
                       "reversal?")
 
 
-@exercise("12.4", _NB[12], "compute", variable="answer_12_4", solution=(
-    "from workbook.viz import PartIExplorer\n"
-    "answer_12_4 = PartIExplorer(alpha=0.6).result.n_events"))
+@exercise("12.4", _NB[12], "compute", variable="answer_12_4")
 def _ex_12_4(answer) -> Verdict:
     """Number of impulses of the explorer's exact simulation with alpha = 0.6 (other sliders at start)."""
     from ...partI import example_run

@@ -10,8 +10,8 @@ package when it is called, mostly by simulation (never a stored number),
 answers *not attempted* for ``None`` and never raises on an answer. A wrong
 answer gets a hint that names the notebook and the equation or cell to use,
 never the answer, an interval around it or code. Notebooks call them through
-:func:`workbook.teaching.exercises.check`; each registration carries a model
-solution (``solution``) for the nbgrader source notebooks.
+:func:`workbook.teaching.exercises.check`; the model solutions are the course
+kit's (``course/solutions.toml``), not the package's.
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from ...core.errors import ParameterError
 from ...core.sampled import simulate_sampled
 from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, beta_interval, design_plants,
                       simulate_ideal, stop_ratios)
-from .grading import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
+from .grading import Verdict, check_signature, exercise, grade_bool, grade_int, grade_number, parse_number
 
 __all__: list[str] = []
 
@@ -43,12 +43,15 @@ def _call(f, *args):
         return None
 
 
-def _grade_function(eid: str, answer, cases, reference, hint: str, rel: float = 1e-6) -> Verdict:
-    """Compare a student's function with ``reference`` on every argument tuple of ``cases``."""
+def _grade_function(eid: str, answer, cases, reference, hint: str, what: str, rel: float = 1e-6) -> Verdict:
+    """Compare a student's function ``what`` (e.g. ``"f(v, alpha)"``) with ``reference`` on every tuple of ``cases``."""
     if answer is None:
         return _not_attempted(eid, "a function")
     if not callable(answer):
         return Verdict(eid, "wrong", "answer with a function, written with lambda or def. " + hint)
+    wrong_signature = check_signature(eid, answer, len(cases[0]), what)
+    if wrong_signature is not None:
+        return wrong_signature
     bad = [c for c in cases if (v := _call(answer, *c)) is None
            or not math.isclose(v, reference(*c), rel_tol=rel, abs_tol=1e-12)]
     if not bad:
@@ -57,10 +60,7 @@ def _grade_function(eid: str, answer, cases, reference, hint: str, rel: float = 
 
 
 # ---------------------------------------------------------------- notebook 01: free motion
-@exercise("1.1", _NB[1], "compute", variable="answer_1_1", solution=(
-    "from scipy.optimize import brentq\n"
-    "from workbook.partI import DampedMass\n"
-    "answer_1_1 = brentq(lambda D: DampedMass(D).equilibrium_set([-0.3, 20.0])[0], 1.0, 1000.0)"))
+@exercise("1.1", _NB[1], "compute", variable="answer_1_1")
 def _ex_1_1(answer) -> Verdict:
     """D* (1/s) for which free motion from (-0.3 m, 20 m/s) comes to rest at x = 0."""
     from scipy.optimize import brentq
@@ -69,9 +69,7 @@ def _ex_1_1(answer) -> Verdict:
                         "comes to rest at a position you can write down; ask for which D it is the origin")
 
 
-@exercise("1.2", _NB[1], "predict", variable="answer_1_2", solution=(
-    "from workbook.partI import DampedMass\n"
-    "answer_1_2 = bool(DampedMass(27.5, 20.0, 35.0).equilibrium_set([-0.3, 20.0])[0] > 0)"))
+@exercise("1.2", _NB[1], "predict", variable="answer_1_2")
 def _ex_1_2(answer) -> Verdict:
     """True/False: from (-0.3 m, 20 m/s), free motion overshoots the origin for every D in [20, 35] 1/s."""
     ref = bool(DampedMass(27.5, 20.0, 35.0).equilibrium_set(_X0)[0] > 0)
@@ -79,12 +77,7 @@ def _ex_1_2(answer) -> Verdict:
                       "or compare the damping of the previous exercise with the damping range")
 
 
-@exercise("1.3", _NB[1], "derive", variable="answer_1_3", solution=(
-    "from scipy.optimize import brentq\n"
-    "from workbook.partI import DampedMass\n"
-    "m = DampedMass(27.5)\n"
-    "t0 = brentq(lambda t: m.free_motion([-0.3, 20.0], [t])[0][0], 0.0, 1.0)\n"
-    "answer_1_3 = float(m.free_motion([-0.3, 20.0], [t0])[1][0])"))
+@exercise("1.3", _NB[1], "derive", variable="answer_1_3")
 def _ex_1_3(answer) -> Verdict:
     """Velocity (m/s) at which free motion with D = 27.5 1/s from (-0.3 m, 20 m/s) crosses x = 0."""
     from scipy.optimize import brentq
@@ -96,10 +89,7 @@ def _ex_1_3(answer) -> Verdict:
                         "(14); evaluate it at x = 0", rel_correct=1e-6)
 
 
-@exercise("1.4", _NB[1], "compute", variable="answer_1_4", solution=(
-    "from workbook.partI import DampedMass\n"
-    "lo, hi = DampedMass(27.5, 20.0, 35.0).equilibrium_set([-0.3, 20.0])\n"
-    "answer_1_4 = hi - lo"))
+@exercise("1.4", _NB[1], "compute", variable="answer_1_4")
 def _ex_1_4(answer) -> Verdict:
     """Width (m) of the set E_x of rest positions from (-0.3 m, 20 m/s) for D in [20, 35] 1/s."""
     lo, hi = DampedMass(27.5, 20.0, 35.0).equilibrium_set(_X0)
@@ -117,23 +107,20 @@ def _first_jump(alpha: float, v0: float) -> float:
     return e.v_after / e.v_before * v0
 
 
-@exercise("2.1", _NB[2], "compute", variable="answer_2_1", solution=(
-    "from workbook.partI import jump_control_i\n"
-    "answer_2_1 = jump_control_i(20.0, 0.75)"))
+@exercise("2.1", _NB[2], "compute", variable="answer_2_1")
 def _ex_2_1(answer) -> Verdict:
     """Velocity (m/s) right after control (i) with alpha = 0.75 at a crossing with 20 m/s."""
     return grade_number("2.1", answer, _first_jump(0.75, 20.0), "m/s", "notebook 02, introduction: the "
-                        "jump map of eq. (12) with the weight of eq. (6); mind the sign")
+                        "jump map of eq. (12) with the weight of eq. (6)")
 
 
-@exercise("2.2", _NB[2], "derive", variable="answer_2_2", solution=(
-    "answer_2_2 = lambda v, alpha: (1 - 2 * alpha) * v"))
+@exercise("2.2", _NB[2], "derive", variable="answer_2_2")
 def _ex_2_2(answer) -> Verdict:
     """The jump map (12) as a function ``f(v, alpha)`` -> velocity right after control (i)."""
     cases = [(v, a) for v in (20.0, -7.5, 0.3) for a in (0.55, 0.75, 0.95)]
     return _grade_function("2.2", answer, cases, lambda v, a: _first_jump(a, v),
                            "notebook 02, introduction: integrate eq. (7) over the impulse, with the weight "
-                           "of eq. (6) and the sign of the velocity", rel=1e-9)
+                           "of eq. (6) and the sign of the velocity", "f(v, alpha)", rel=1e-9)
 
 
 def _chain(alpha: float):
@@ -141,12 +128,7 @@ def _chain(alpha: float):
     return simulate_sampled(DampedMass(27.5), SampledImpulseController(law, 1e-4), list(_X0), 0.2, 1e-4)
 
 
-@exercise("2.3", _NB[2], "predict", variable="answer_2_3", points=2, solution=(
-    "from workbook.core import simulate_sampled\n"
-    "from workbook.partI import DampedMass, ImpulseLaw, SampledImpulseController\n"
-    "law = ImpulseLaw(0.95, 20.0, v_stop=1e-3, x_deadband=1e-4, v_deadband=1e-3)\n"
-    "res = simulate_sampled(DampedMass(27.5), SampledImpulseController(law, 1e-4), [-0.3, 20.0], 0.2, 1e-4)\n"
-    "answer_2_3 = res.count('i')"))
+@exercise("2.3", _NB[2], "predict", variable="answer_2_3", points=2)
 def _ex_2_3(answer) -> Verdict:
     """Control-(i) impulses of the sampled law at 10 kHz with alpha = 0.95 (setup of the last cell of 02)."""
     return grade_int("2.3", answer, _chain(0.95).count("i"), "notebook 02, the last section: each sampled "
@@ -154,8 +136,7 @@ def _ex_2_3(answer) -> Verdict:
                      "bring the first crossing velocity down to the dead band", close=1)
 
 
-@exercise("2.4", _NB[2], "design", variable="answer_2_4", points=2, solution=(
-    "answer_2_4 = 0.62   # (2 alpha - 1)^8 <= v_db / |v_x0| = 1e-3 / 11: alpha up to about 0.65"))
+@exercise("2.4", _NB[2], "design", variable="answer_2_4", points=2)
 def _ex_2_4(answer) -> Verdict:
     """An alpha in [0.6, 0.9] for which the sampled chain of 02's last cell needs at most 8 impulses (i)."""
     if answer is None:
@@ -172,10 +153,7 @@ def _ex_2_4(answer) -> Verdict:
 
 
 # ---------------------------------------------------------------- notebook 03: control (ii), design
-@exercise("3.1", _NB[3], "compute", variable="answer_3_1", solution=(
-    "from workbook.partI import beta_interval\n"
-    "lo, hi = beta_interval(0.65, 0.5 * 22.15, 1.5 * 22.15)\n"
-    "answer_3_1 = lo < 20.0 < hi"))
+@exercise("3.1", _NB[3], "compute", variable="answer_3_1")
 def _ex_3_1(answer) -> Verdict:
     """True/False: alpha = 0.65, beta = 20 1/s lies in the design region for D = 22.15 1/s +- 50 %."""
     lo, hi = beta_interval(0.65, 0.5 * 22.15, 1.5 * 22.15)
@@ -184,8 +162,7 @@ def _ex_3_1(answer) -> Verdict:
                       "both ends of the interval for this alpha")
 
 
-@exercise("3.2", _NB[3], "derive", variable="answer_3_2", points=2, solution=(
-    "answer_3_2 = lambda r: r / (2 * (r - 1))"))
+@exercise("3.2", _NB[3], "derive", variable="answer_3_2", points=2)
 def _ex_3_2(answer) -> Verdict:
     """Largest alpha with a non-empty beta interval, as a function f(r) of r = D_max / D_min > 1."""
     if answer is None:
@@ -194,6 +171,9 @@ def _ex_3_2(answer) -> Verdict:
             "and find the alpha at which they meet")
     if not callable(answer):
         return Verdict("3.2", "wrong", "answer with a function of r, written with lambda or def. " + hint)
+    wrong_signature = check_signature("3.2", answer, 1, "f(r)")
+    if wrong_signature is not None:
+        return wrong_signature
     for r in (2.2, 3.0, 5.0, 9.0):
         a_max = _call(answer, r)
         if a_max is None or not 0.5 < a_max < 1:
@@ -212,28 +192,22 @@ def _ideal_rho(alpha: float, beta: float, D: float) -> float:
     return stop_ratios(simulate_ideal(DampedMass(D), law, [-0.3, 0.0], 50.0))[0]
 
 
-@exercise("3.3", _NB[3], "derive", variable="answer_3_3", points=2, solution=(
-    "answer_3_3 = lambda alpha, beta, D: (2 * alpha - 1) * (2 * beta / D - 1)"))
+@exercise("3.3", _NB[3], "derive", variable="answer_3_3", points=2)
 def _ex_3_3(answer) -> Verdict:
     """The cycle ratio as a function rho(alpha, beta, D), for kicks that cross (beta > D / 2)."""
     cases = [(a, b, D) for a in (0.6, 0.9) for b, D in ((20.0, 25.0), (20.0, 10.0), (30.0, 35.0))]
     return _grade_function("3.3", answer, cases, _ideal_rho, "notebook 03, the cycle map: follow one cycle "
-                           "through eq. (14), then eq. (12), then eq. (14) again", rel=1e-6)
+                           "through eq. (14), then eq. (12), then eq. (14) again", "rho(alpha, beta, D)", rel=1e-6)
 
 
-@exercise("3.4", _NB[3], "predict", variable="answer_3_4", solution=(
-    "from workbook.partI import DampedMass, ImpulseLaw, simulate_ideal\n"
-    "r = simulate_ideal(DampedMass(10.0), ImpulseLaw(0.9, 20.0, v_stop=1e-12, max_impulses=4), [-0.3, 0.0], 50.0)\n"
-    "s = [abs(e.x) for e in r.events if e.control == 'ii']\n"
-    "answer_3_4 = s[1] / s[0]"))
+@exercise("3.4", _NB[3], "predict", variable="answer_3_4")
 def _ex_3_4(answer) -> Verdict:
     """Growth of |x*| per cycle of the ideal law with alpha = 0.9, beta = 20 1/s at constant D = 10 1/s."""
     return grade_number("3.4", answer, _ideal_rho(0.9, 20.0, 10.0), "-", "notebook 03, the cycle map: "
                         "evaluate the cycle ratio for this design and damping", rel_correct=1e-4)
 
 
-@exercise("3.5", _NB[3], "design", variable="answer_3_5", points=3, solution=(
-    "answer_3_5 = (0.55, 20.0)   # rho <= 0.1 * (40 / 20 - 1) = 0.1 for every D: 0.3 m * 0.1^3 < 1 mm"))
+@exercise("3.5", _NB[3], "design", variable="answer_3_5", points=3)
 def _ex_3_5(answer) -> Verdict:
     """(alpha, beta) for D in [20, 35] 1/s: the ideal law from rest at -0.3 m settles in 1 mm with <= 6 impulses."""
     if answer is None:

@@ -4,11 +4,11 @@
 - :mod:`~workbook.viz.figures.registry`            the registry of exportable figures
 - :mod:`~workbook.viz.figures.export`              export of every registered figure (the figures command)
 - :mod:`~workbook.viz.figures.response`            the generic time-response plot
-- :mod:`~workbook.viz.figures.plots_partI`         Part I plot functions (phase plane, time response, impulses, jump map)
-- :mod:`~workbook.viz.figures.figs_partI`          the registered figures of Part I, Figs. 1-6 and our additions
+- :mod:`~workbook.viz.figures.figs_partI`          the Part I phase-plane figures: plot functions (phase plane, time
+  response, impulses, free motion, design region, jump map) and the registered Figs. 1-6 and our additions
 - :mod:`~workbook.viz.figures.figs_linear_axis`    the figures of the linear-axis case study (notebook 05)
-- :mod:`~workbook.viz.figures.figs_partI_extra`    the figures of notebook 06: pulses, sampling, noise
-- :mod:`~workbook.viz.figures.figs_partI_studies`  notebook 07's FRF and robust-baseline plots
+- :mod:`~workbook.viz.figures.figs_partI_studies`  the figures of the Part I studies (notebooks 06, 07): pulses, orbit
+  ratio, sampling, detector, noise, FRF, Pareto
 - :mod:`~workbook.viz.figures.figs_partII`         the registered figures of Part II
 - :mod:`~workbook.viz.figures.figs_testbed`        the figures of the 25 virtual experiments
 - :mod:`~workbook.viz.figures.figs_creep_margin`   the figures of notebook 16: braking and the creep margin

@@ -20,11 +20,11 @@ import matplotlib
 from ...core.errors import ParameterError
 from ...core.files import atomic_path
 from ...core.validate import check_names
-from . import figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_extra, figs_partII, figs_testbed  # they register figures
+from . import figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_studies, figs_partII, figs_testbed  # they register figures
 from .registry import REGISTRY
 from .style import STYLES, use_style
 
-del figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_extra, figs_partII, figs_testbed  # (only the registrations are needed; keeps pyflakes quiet)
+del figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_studies, figs_partII, figs_testbed  # (only the registrations are needed; keeps pyflakes quiet)
 
 __all__ = ["FORMATS", "FIGURE_NOTEBOOKS", "registry", "check_export", "export", "export_notebook",
            "figure_table"]
@@ -39,8 +39,8 @@ FIGURE_NOTEBOOKS = {
     "partI_ideal_vs_sampled": "03", "partI_fig06": "04",
     "partI_fig09_virtual": "05", "partI_fig10_11_virtual": "05", "partI_pulse_width": "06",
     "partI_sampling_rate": "06", "partI_noise_detector": "06", "partI_fig08_virtual": "07",
-    "partII_friction_law": "08", "partII_stickslip": "08", "partII_pwc": "08",
-    "partII_fig02a": "10", "partII_verification": "10", "partII_verification_5ms": "10",
+    "partII_friction_law": "08", "partII_stickslip": "08", "partII_pwc": "08", "partII_coast_floor": "09",
+    "partII_fig02a": "10", "partII_miss_vs_tf": "10", "partII_verification": "10", "partII_verification_5ms": "10",
     "partII_fig02b": "11", "partII_stiffness_sweep": "11", "partII_tableI_sweep": "11",
     "partII_fig03": "14", "partII_fig04": "14", "partII_fig05": "14", "partII_fig06": "14",
     "partII_fig07_08": "14", "partII_braking": "16", "partII_creep_tradeoff": "16",

@@ -10,13 +10,13 @@ import numpy as np
 from .registry import register
 from .style import COLORS, figure_function, new_figure
 
-__all__ = ["plot_free_motion", "plot_ranked_runs", "fig09", "fig10_11"]
+__all__ = ["plot_axis_free_motion", "plot_ranked_runs", "fig09", "fig10_11"]
 
 _RANK_COLORS = {"best": COLORS["third"], "middle": COLORS["main"], "worst": COLORS["impulse_i"]}
 
 
 @figure_function
-def plot_free_motion(results, D: float, x0: float, v0: float, ax=None):
+def plot_axis_free_motion(results, D: float, x0: float, v0: float, ax=None):
     """Phase plane of free-motion runs (motor side) with the nominal line ``v = v0 - D (x - x0)``.
 
     Parameters
@@ -115,7 +115,7 @@ def fig09(n_runs: int = 10, seed: int = 0, ax=None):
     p = load_linear_axis()
     x0 = p.x0_list[0]
     runs = [free_motion(p, r, x0) for r in draw_runs(p, n_runs, seed)]
-    return plot_free_motion(runs, p.D, x0, p.v0, ax=ax)
+    return plot_axis_free_motion(runs, p.D, x0, p.v0, ax=ax)
 
 
 @register("partI_fig10_11_virtual", "Figs. 10-11 analogue: best/middle/worst controlled runs from -0.6 mm (virtual axis)")

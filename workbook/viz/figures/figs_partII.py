@@ -1,4 +1,4 @@
-"""Figures of Part II (Kased & Singh): stick-slip, LP profiles (Fig. 2), verification, robustness.
+"""Figures of Part II (Kased & Singh): stick-slip, the LP's bounds and search, profiles (Fig. 2), verification, robustness.
 
 Plotting functions take result objects of :mod:`workbook.partII` and an
 optional ``ax`` (``axes`` for several panels); they return the Figure. All
@@ -15,7 +15,8 @@ from .registry import register
 from .style import COLORS, figure_function, new_figure
 
 __all__ = ["plot_friction_law", "plot_stickslip", "plot_profile", "plot_profiles", "plot_verification",
-           "plot_stiffness_models", "plot_pwc", "plot_table_I_sweep", "fig02a", "fig02b"]
+           "plot_stiffness_models", "plot_pwc", "plot_coast_floor", "plot_miss_vs_tf", "plot_table_I_sweep",
+           "fig02a", "fig02b"]
 
 
 @figure_function
@@ -271,6 +272,81 @@ def plot_pwc(J, fc, Umax, T, displacements=None, ax=None):
     return fig
 
 
+@figure_function
+def plot_coast_floor(J, fc, x_f, Umax, torques=None, ax=None):
+    """The rigid-body bound (R1) of the LP's model against the torque bound, with its coast floor (notebook 09).
+
+    As the torque bound grows, (R1) falls towards ``sqrt(2 x_f J / fc)``, the
+    time to coast to rest on friction alone: no torque bound beats it.
+
+    Parameters
+    ----------
+    J : float
+        Inertia of the rigid body (kg m^2), > 0 (``J1 + J2``).
+    fc : float
+        Coulomb friction (N m), > 0.
+    x_f : float
+        Displacement of the manoeuvre (rad), > 0.
+    Umax : float
+        The parameter set's torque bound (N m), marked by a dotted line.
+    torques : array_like, optional
+        Torque bounds (N m), each > ``fc``; default 60 values from ``1.05 fc``
+        to ``50 Umax``, log-spaced.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    from ...partII import rigid_body_min_time
+    U = np.geomspace(1.05 * fc, 50 * Umax, 60) if torques is None else np.asarray(torques, dtype=float)
+    fig, ax = new_figure(ax=ax)
+    ax.semilogx(U * 1e3, [rigid_body_min_time(J, u, fc, x_f).t_min for u in U], color=COLORS["main"],
+                label="rigid-body bound (R1)")
+    ax.axhline(np.sqrt(2 * x_f * J / fc), color=COLORS["muted"], ls="--", label="coast floor sqrt(2 x_f J / fc)")
+    ax.axvline(Umax * 1e3, color=COLORS["muted"], ls=":", lw=0.8, label="Umax of Table I (our reading)")
+    ax.set_xlabel("torque bound Umax (mN m)")
+    ax.set_ylabel("minimum time t_min (s)")
+    ax.set_title(f"Rigid-body bound of the LP model, x_f = {x_f:g} rad (virtual model)")
+    ax.legend()
+    return fig
+
+
+@figure_function
+def plot_miss_vs_tf(lps, t_min=None, floor: float = 1e-12, ax=None):
+    """The minimal final-state miss of the LP against the final time, on a log scale (notebook 10).
+
+    Parameters
+    ----------
+    lps : sequence of LPResult or LPRecord
+        Solved LPs: anything with ``miss`` (scaled, dimensionless) and
+        ``t_f`` (s), or ``N`` and ``T`` (s).
+    t_min : float, optional
+        The minimum time (s), drawn as a dashed line.
+    floor : float
+        Smallest miss drawn, > 0: a feasible LP (miss 0) is drawn at ``floor``.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    t_f = [r.t_f if hasattr(r, "t_f") else r.N * r.T for r in lps]
+    fig, ax = new_figure(ax=ax)
+    ax.semilogy(t_f, np.maximum([r.miss for r in lps], floor), "o-", color=COLORS["main"], label="LP miss m*")
+    if t_min is not None:
+        ax.axvline(t_min, color=COLORS["muted"], ls="--", label=f"t_min = {t_min:.3f} s")
+    ax.set_xlabel("final time t_f = N T (s)")
+    ax.set_ylabel("minimal final-state miss m* (scaled, -)")
+    ax.set_title(f"Final-state miss of the LP against t_f (virtual model; {floor:g} = feasible)")
+    ax.legend()
+    return fig
+
+
 @register("partII_fig02a", "LP non-robust minimum-time profile, T = 1 ms (our Table I reading; virtual model)")
 @figure_function
 def fig02a(res=None, ax=None):
@@ -383,6 +459,19 @@ def _default_pwc():
     return plot_pwc(p.J1 + p.J2, p.fc, p.Umax, 5e-3)
 
 
+def _default_coast_floor():
+    from ...partII import load_two_mass
+    p = load_two_mass().replace(x_f=0.05, T=0.005)      # notebook 09's small manoeuvre
+    return plot_coast_floor(p.J1 + p.J2, p.fc, p.x_f, p.Umax)
+
+
+def _default_miss_vs_tf():
+    from ...partII import FAST_SOLVERS, load_two_mass, solve_profile
+    res = _default_min_time("nominal")
+    return plot_miss_vs_tf([solve_profile(load_two_mass(), int(n), solvers=FAST_SOLVERS)
+                            for n in np.arange(res.N - 40, res.N + 3, 6)], t_min=res.t_min)
+
+
 def _default_table_sweep():
     from ...partII import load_two_mass, table_I_sweep
     return plot_table_I_sweep(table_I_sweep(load_two_mass()))
@@ -400,6 +489,10 @@ for _key, _caption, _fn in (
          _default_stickslip),
         ("partII_pwc", "Our addition: PWC and PAPWC pulse width/amplitude vs displacement (rigid body)",
          _default_pwc),
+        ("partII_coast_floor", "Our addition: rigid-body bound (R1) against the torque bound Umax, with the coast "
+         "floor sqrt(2 x_f J / fc) (x_f = 0.05 rad)", _default_coast_floor),
+        ("partII_miss_vs_tf", f"Our addition: minimal final-state miss of the LP against t_f near the minimum time ({_VM})",
+         _default_miss_vs_tf),
         ("partII_verification", f"Nominal LP profile verified on the exact stick-slip plant ({_VM})",
          lambda: _default_verification(1)),
         ("partII_verification_5ms", f"The 1 ms LP profile exported at 5 ms, on the exact plant ({_VM})",

@@ -1,11 +1,15 @@
-"""Figures of the Part I studies of notebook 07: FRF identification and robust baselines.
+"""Figures of the Part I studies (notebooks 06 and 07): pulses, orbit ratio, sampling, detector, noise, FRF, Pareto.
 
+Plotting functions (``plot_*``) take the rows or results that the study
+functions of :mod:`workbook.partI` return (so a notebook computes once,
+asserts, and draws) and an optional ``ax`` (``axes`` for several panels);
+they return a :class:`~workbook.viz.figures.style.FigurePlot`. The registered
+``fig_*`` functions build their data with the defaults of the
+``partI_studies`` parameter set (:func:`~workbook.partI.study_settings.load_study_settings`).
 :func:`plot_frf` draws the H1 estimates of :func:`workbook.partI.frf.frf_experiment`
-with their first-order fits (cf. Fig. 8); :func:`plot_pareto` the worst-case
-settling time against the worst-case input of
-:func:`workbook.partI.robust_study.run_study`. Both are re-exported by
-:mod:`workbook.viz.figures.figs_partI_extra` (its registered ``fig_frf`` uses
-:func:`plot_frf`).
+with their first-order fits (cf. Fig. 8, registered as :func:`fig_frf`);
+:func:`plot_pareto` the worst-case settling time against the worst-case
+input of :func:`workbook.partI.baseline_study.run_study`.
 """
 from __future__ import annotations
 
@@ -13,13 +17,210 @@ import math
 
 import numpy as np
 
-from ...partI import frf
+from ...partI import LinearAxis, detection, frf, load_linear_axis, load_study_settings, numerical_example, sampling
+from .registry import register
 from .style import COLORS, figure_function, new_figure
 
-__all__ = ["plot_frf", "plot_pareto"]
+__all__ = ["plot_pulse_study", "plot_orbit_ratio", "plot_sampling_sweep", "plot_detector_rates",
+           "plot_noise_sweep", "plot_frf", "plot_pareto", "fig_pulses", "fig_sampling", "fig_detector",
+           "fig_frf"]
 
 _CYCLE = (COLORS["main"], COLORS["second"], COLORS["third"], COLORS["impulse_ii"], COLORS["muted"],
           COLORS["impulse_i"])
+
+
+def _by(rows, key):
+    out = {}
+    for r in rows:
+        out.setdefault(r[key], []).append(r)
+    return out
+
+
+@figure_function
+def plot_pulse_study(rows, alpha: float, axes=None):
+    """Velocity ratio across a pulse and position advance against the pulse width (simulation vs closed forms).
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`workbook.partI.sampling.pulse_width_table` rows.
+    alpha : float
+        Weight factor of control (i) used for the rows (-).
+    axes : sequence of two Axes, optional
+        Axes to draw into (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
+    for (D, rs), c in zip(_by(rows, "D").items(), _CYCLE):
+        w = np.array([r["width (s)"] for r in rs]) * 1e3
+        err = lambda k: np.array([r[k] for r in rs]) - (1 - 2 * alpha)  # noqa: E731
+        axes[0].plot(w, err("ratio exact"), "-", color=c, label=f"D = {D:g} 1/s: exact")
+        axes[0].plot(w, err("ratio first"), "--", color=c, label="first order −(1 − α) D w")
+        axes[0].plot(w, err("ratio sim"), "o", color=c, ms=4, label="simulated")
+        axes[0].plot(w, err("orbit sim"), "s", color=c, ms=3, mfc="none")
+        adv = lambda k: np.array([r[k] for r in rs]) * 1e3  # noqa: E731
+        axes[1].plot(w, adv("advance exact (m)"), "-", color=c, label=f"D = {D:g} 1/s: exact")
+        axes[1].plot(w, adv("advance first (m)"), "--", color=c)
+        axes[1].plot(w, adv("advance sim (m)"), "o", color=c, ms=4)
+    axes[0].set_xscale("log")
+    axes[0].set_xlabel("pulse width w (ms)")
+    axes[0].set_ylabel("ratio − (1 − 2α) (-)")
+    axes[0].set_title(f"velocity ratio across the pulse, α = {alpha:g}\n(squares: ratio of v + D x, the orbit)")
+    axes[0].legend(fontsize=6, ncol=2)
+    axes[1].set_xscale("log")
+    axes[1].set_yscale("log")
+    axes[1].set_xlabel("pulse width w (ms)")
+    axes[1].set_ylabel("position advance during the pulse (mm)")
+    axes[1].set_title("position advance: exact (line),\nv₀ w (1 − α) (dashed), simulated (dots)")
+    axes[1].legend(fontsize=7)
+    return fig
+
+
+@figure_function
+def plot_orbit_ratio(rows, alpha: float, ax=None):
+    """Jump ratio on the free-motion lines against the sampling rate.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`workbook.partI.sampling.orbit_ratio_table` rows.
+    alpha : float
+        Weight factor of control (i) (-).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into.
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    fig, ax = new_figure(ax=ax)
+    for (D, rs), c in zip(_by(rows, "D").items(), _CYCLE):
+        f = np.array([r["rate (Hz)"] for r in rs])
+        order = np.argsort(f, kind="stable")
+        ax.plot(f[order], np.array([r["orbit mean"] for r in rs])[order], "-", color=c,
+                label=f"D = {D:g} 1/s: mean over the delay")
+        ax.plot(f, [r["orbit sim"] for r in rs], "o", color=c, ms=3, label="simulated (delays 0.1, 0.5, 0.9 dt)")
+        ax.plot(f, [r["orbit exact"] for r in rs], "x", color="k", ms=4)
+    ax.axhline(1 - 2 * alpha, color=COLORS["muted"], lw=0.8, label="ideal 1 − 2α (eq. (12))")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xscale("log")
+    ax.set_xlabel("sampling rate (Hz)")
+    ax.set_ylabel("next / previous crossing velocity (-)")
+    ax.set_title(f"jump ratio of sampled control (i), α = {alpha:g}: 1 − 2α e^(−D δ)")
+    ax.legend(fontsize=6)
+    return fig
+
+
+@figure_function
+def plot_sampling_sweep(rows, axes=None):
+    """Impulse count and settling time against the sampling rate, with the predictions.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`workbook.partI.sampling.sampling_sweep` rows.
+    axes : sequence of two Axes, optional
+        Axes to draw into.
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
+    for (a, rs), c in zip(_by(rows, "alpha").items(), _CYCLE):
+        f = [r["rate (Hz)"] for r in rs]
+        axes[0].plot(f, [r["control (i)"] for r in rs], "o-", color=c, label=f"α = {a:g}: control (i), simulated")
+        axes[0].plot(f, [r["predicted (i)"] for r in rs], "x--", color=c, label="predicted (chain of crossings)")
+        axes[0].plot(f, [r["impulses"] for r in rs], "s:", color=c, ms=3, label="all impulses")
+        axes[1].plot(f, [r["settling time (s)"] * 1e3 for r in rs], "o-", color=c, label=f"α = {a:g}: simulated")
+        axes[1].plot(f, [r["predicted settling (s)"] * 1e3 for r in rs], "x--", color=c,
+                     label="free motion enters the band")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_xlabel("sampling rate (Hz)")
+        ax.legend(fontsize=6)
+    axes[0].set_ylabel("number of impulses (-)")
+    axes[1].set_ylabel("settling time into ±3 mm (ms)")
+    axes[0].set_title("impulses of the sampled law (numerical example)")
+    axes[1].set_title("settling time")
+    return fig
+
+
+@figure_function
+def plot_detector_rates(curves, sims, dt: float, ax=None):
+    """False crossing detections per second of a mass at rest against the position noise.
+
+    Parameters
+    ----------
+    curves : dict
+        ``{remedy: (sigmas (m), predicted per-sample rates)}`` (lines).
+    sims : dict
+        ``{remedy: (sigmas (m), simulated per-sample rates)}`` (markers).
+    dt : float
+        Sample time (s).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into.
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    fig, ax = new_figure(ax=ax)
+    for (name, (s, r)), c in zip(curves.items(), _CYCLE):
+        ax.plot(np.asarray(s) * 1e6, np.asarray(r) / dt, "-", color=c, label=f"{name}: exact")
+        if name in sims:
+            s2, r2 = sims[name]
+            ax.plot(np.asarray(s2) * 1e6, np.maximum(np.asarray(r2) / dt, 1e-3), "o", color=c, ms=4)
+    ax.axhline(1.0, color=COLORS["muted"], lw=0.8, ls=":", label="1 per second")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylim(1e-2, 1.0 / dt)
+    ax.set_xlabel("position noise σx (µm)")
+    ax.set_ylabel("false control-(i) detections (1/s)")
+    ax.set_title("mass at rest, independent sensor noise:\nexact rate (lines), seeded runs (dots)")
+    ax.legend(fontsize=6)
+    return fig
+
+
+@figure_function
+def plot_noise_sweep(rows, axes=None):
+    """Closed-loop impulses and false triggers against the position noise, one line per remedy.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`workbook.partI.noise.noise_sweep` rows.
+    axes : sequence of two Axes, optional
+        Axes to draw into.
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
+    for (name, rs), c in zip(_by(rows, "remedy").items(), _CYCLE):
+        s = np.array([r["sigma_x (m)"] for r in rs])
+        s = np.where(s > 0, s, 1e-9)
+        axes[0].plot(s * 1e6, [max(r["impulses"], 0.5) for r in rs], "o-", color=c, label=name)
+        axes[1].plot(s * 1e6, [max(r["false (i)"] + r["false (ii)"], 0.5) for r in rs], "o-", color=c, label=name)
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("position noise σx (µm; 0 drawn at 1e-3)")
+        ax.legend(fontsize=6)
+    axes[0].set_ylabel("impulses in 1 s (-)")
+    axes[1].set_ylabel("false impulses in 1 s (-; 0 drawn at 0.5)")
+    axes[0].set_title("numerical example,\nvelocity by backward difference")
+    axes[1].set_title("false crossings and stops\n(the true state did not cross or stop)")
+    return fig
 
 
 @figure_function
@@ -72,7 +273,7 @@ def plot_pareto(studies, titles=None, axes=None):
     Parameters
     ----------
     studies : StudyResult or sequence of StudyResult
-        From :func:`workbook.partI.robust_study.run_study`; one panel each.
+        From :func:`workbook.partI.baseline_study.run_study`; one panel each.
     titles : sequence of str, optional
         Panel titles (default: the set-up names).
     axes : sequence of Axes, optional
@@ -95,9 +296,9 @@ def plot_pareto(studies, titles=None, axes=None):
             if len(pts):
                 ax.plot(pts[:, 0], pts[:, 1] * 1e3, "o", color=c, ms=4, label=f"{name} (grid, tuning plants)")
         for row, m in zip(study.rows[:len(study.setup.impulse)], ("*", "P")):
-            if math.isfinite(row["settling time (s)"]):
-                ax.plot(row["int |u| dt"], row["settling time (s)"] * 1e3, m, color="k", ms=10,
-                        label=f"{row['controller']} (all plants)")
+            if math.isfinite(row.metrics.settling_time_s):
+                ax.plot(row.metrics.abs_integral, row.metrics.settling_time_s * 1e3, m, color="k", ms=10,
+                        label=f"{row.controller} (all plants)")
         ax.axvline(study.norm_budget, color=COLORS["muted"], ls=":", lw=0.8, label="norm budget")
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -107,3 +308,102 @@ def plot_pareto(studies, titles=None, axes=None):
         ax.set_title(titles[k] if titles else study.setup.name)
         ax.legend(fontsize=6)
     return fig
+
+
+# --------------------------------------------------------------------------
+# Registered figures (exported by ``python -m workbook figures``)
+# --------------------------------------------------------------------------
+
+@register("partI_pulse_width", "Our study: equal-area pulses, velocity ratio and position advance vs width")
+@figure_function
+def fig_pulses(alpha: float = 0.6, axes=None):
+    """Pulse-width study at 10 kHz with the dampings and widths of ``partI_studies``.
+
+    Parameters
+    ----------
+    alpha : float
+        Weight factor of control (i) (-).
+    axes : sequence of Axes, optional
+        Draw into these axes (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    s = load_study_settings()
+    rows = sampling.pulse_width_table(alpha, s.value("pulse_dampings"), s.value("pulse_widths"), 1e-4)
+    return plot_pulse_study(rows, alpha, axes=axes)
+
+
+@register("partI_sampling_rate", "Our study: impulses and settling time vs sampling rate (numerical example)")
+@figure_function
+def fig_sampling(axes=None):
+    """Sampling-rate sweep of the numerical example for both alphas of Fig. 6.
+
+    Parameters
+    ----------
+    axes : sequence of Axes, optional
+        Draw into these axes (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    return plot_sampling_sweep(sampling.sampling_sweep(load_study_settings().value("sampling_rates")), axes=axes)
+
+
+@register("partI_noise_detector", "Our study: false crossing detections at rest vs sensor noise, with remedies")
+@figure_function
+def fig_detector(n: int = 20000, ax=None):
+    """False detections at rest (exact rate and seeded runs) for no remedy and the hysteresis band.
+
+    Parameters
+    ----------
+    n : int
+        Samples per seeded run.
+    ax : matplotlib.axes.Axes, optional
+        Draw into this axes (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    ex = numerical_example()
+    h = load_study_settings().value("remedies")["hysteresis"]
+    law = ex.law(0.6, "sampled")
+    sig = np.geomspace(1e-9, 1e-4, 30)
+    curves, sims = {}, {}
+    for name, kw in (("none", {}), (f"hysteresis {h * 1e6:g} µm", {"hysteresis": h})):
+        curves[name] = (sig, [detection.predicted_detector_rate(s, math.sqrt(2) * s / ex.dt, ex.v_deadband,
+                                                                ex.dt, **kw) for s in sig])
+        s2 = sig[::6]
+        sims[name] = (s2, [detection.detector_test(law, ex.dt, n, s, math.sqrt(2) * s / ex.dt, seed=0,
+                                                   **kw)["per sample (i)"] for s in s2])
+    return plot_detector_rates(curves, sims, ex.dt, ax=ax)
+
+
+@register("partI_fig08_virtual", "Fig. 8 analogue: FRF of the virtual axis at three excitation levels, first-order fits")
+@figure_function
+def fig_frf(axes=None):
+    """FRF identification of the virtual axis with the settings of ``partI_studies``.
+
+    Parameters
+    ----------
+    axes : sequence of Axes, optional
+        Draw into these axes (default: a new figure).
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    s, p = load_study_settings(), load_linear_axis()
+    exps = {}
+    for amp in s.value("frf_amplitudes"):
+        plant = LinearAxis(p, p.coulomb, n_sub=int(s.value("frf_substeps")))
+        e = frf.frf_experiment(plant, amp, s, p.dt)
+        exps[f"{amp:g} N m"] = (e["f"], e["H"], e["coherence"], e["fit"])
+    return plot_frf(exps, p.dt, axes=axes)

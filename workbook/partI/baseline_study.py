@@ -1,4 +1,8 @@
-"""The comparison study of notebook 07: the impulse law against tuned robust feedback on two plants.
+"""The baseline study of notebook 07 (hence the name): PD, PID, bang-bang, sliding mode, tuned, against the impulse law.
+
+The robust baselines of :mod:`workbook.partI.baselines` are tuned under one
+budget on each plant set (the damped mass, the virtual linear axis) and
+compared with the impulse law by the metrics of :mod:`workbook.partI.comparison`.
 
 * :func:`mass_setup`: the damped unit mass of the numerical example (Sec. III)
   with the damping range ``[D_min, D_max]``: constant ``D_min``, constant
@@ -25,7 +29,7 @@ from .controller import SampledImpulseController
 from .example import numerical_example
 from .plant import DampedMass
 from .pulses import PulseModulator
-from .studies import load_studies
+from .study_settings import load_study_settings
 
 __all__ = ["Setup", "mass_setup", "axis_setup", "StudyResult", "run_study", "FineStepPlant"]
 
@@ -75,7 +79,7 @@ def mass_setup(settings=None) -> Setup:
     Parameters
     ----------
     settings : ParameterSet, optional
-        Default :func:`~workbook.partI.studies.load_studies`.
+        Default :func:`~workbook.partI.study_settings.load_study_settings`.
 
     Returns
     -------
@@ -83,7 +87,7 @@ def mass_setup(settings=None) -> Setup:
         Impulse law with both alphas of Fig. 6, its pulses modulated under the
         same ``u_max`` (:class:`~workbook.partI.pulses.PulseModulator`).
     """
-    s = settings or load_studies()
+    s = settings or load_study_settings()
     ex = numerical_example()
     u_max = s.value("u_max_mass")
     plants = [DampedMass(ex.plant.D_min), DampedMass(ex.plant.D_max), ex.plant]
@@ -102,7 +106,7 @@ def axis_setup(settings=None, substeps: int | None = None) -> Setup:
     Parameters
     ----------
     settings : ParameterSet, optional
-        Default :func:`~workbook.partI.studies.load_studies`.
+        Default :func:`~workbook.partI.study_settings.load_study_settings`.
     substeps : int, optional
         RK4 sub-steps per sample (default ``axis_substeps`` of the settings).
 
@@ -112,7 +116,7 @@ def axis_setup(settings=None, substeps: int | None = None) -> Setup:
         Band: the backlash (20 um, motor side, as in notebook 05); the first
         two runs are the tuning set.
     """
-    s = settings or load_studies()
+    s = settings or load_study_settings()
     p = load_linear_axis()
     runs = draw_runs(p, int(s.value("axis_runs")), seed=0)
     n_sub = check_int(int(s.value("axis_substeps")) if substeps is None else substeps, "substeps", 1)
@@ -146,7 +150,7 @@ class StudyResult:
         ``{family: params}``: the fastest parameter sets.
     matched : dict
         ``{family: params or None}``: the fastest within ``norm_budget`` (None if none fits).
-    rows : list of dict
+    rows : list of ComparisonRow
         :func:`~workbook.partI.comparison.compare` rows: impulse laws, then every
         family ``"<family> (fastest)"`` and ``"<family> (norm-matched)"`` (one row
         ``"<family> (fastest = norm-matched)"`` when both choices agree).
@@ -202,7 +206,7 @@ def run_study(setup: Setup, budget: int = 12, seed: int = 0) -> StudyResult:
     """
     su = setup
     imp_rows = compare(su.impulse, su.tune_plants, su.x0, su.t_final, su.dt, su.band)
-    budget_norm = min(r["int |u| dt"] for r in imp_rows)
+    budget_norm = min(r.metrics.abs_integral for r in imp_rows)
     tuned, fast, matched = {}, {}, {}
     for fam in su.families:
         r = tune(fam, su.tune_plants, su.x0, su.t_final, su.dt, su.band, budget=budget, seed=seed)

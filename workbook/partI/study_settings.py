@@ -1,15 +1,15 @@
 """Settings of the Part I studies (notebooks 06 and 07): the ``partI_studies`` parameter set.
 
-Every number of the sampling, pulse, noise, FRF and comparison studies that
-is not in the paper lives in ``workbook/data/partI_studies.json`` with its
-unit and the reason for it; :func:`load_studies` reads it with the package's
-one parameter loader (:func:`~workbook.core.load_parameters`).
+Every number of the sampling, pulse, noise, FRF and baseline studies that is
+not in the paper lives in ``workbook/data/partI_studies.json`` with its unit
+and the reason for it; :func:`load_study_settings` reads it with the
+package's one parameter loader (:func:`~workbook.core.load_parameters`).
 """
 from __future__ import annotations
 
 from ..core.params import ParameterSet, load_parameters
 
-__all__ = ["STUDY_FIELDS", "load_studies"]
+__all__ = ["STUDY_FIELDS", "load_study_settings"]
 
 #: Entries the studies need.
 STUDY_FIELDS = ("u_max_mass", "pulse_dampings", "pulse_widths", "sampling_rates", "noise_sigmas",
@@ -18,8 +18,8 @@ STUDY_FIELDS = ("u_max_mass", "pulse_dampings", "pulse_widths", "sampling_rates"
                 "frf_amplitudes", "frf_seed", "frf_substeps")
 
 
-def load_studies(source=None) -> ParameterSet:
-    """Load the settings of the Part I studies.
+def load_study_settings(source=None) -> ParameterSet:
+    """Load the settings of the Part I studies (the ``partI_studies`` parameter set).
 
     Parameters
     ----------
