@@ -42,19 +42,24 @@ def _children(pid: int) -> list[tuple[int, str]]:
     return out
 
 
-#: Test groups of the time summary: file name prefix -> group (the first match counts).
-_GROUPS = (("notebooks/", "notebooks under nbval"), ("tests/test_browser", "browser (JupyterLab, Chromium)"),
-           ("tests/test_book", "book (offline site)"), ("tests/test_nbgrader", "nbgrader course kit"),
-           ("tests/test_hub", "JupyterHub, 3 users"), ("tests/test_wheel", "wheel install"),
-           ("tests/test_blas_kernels", "other BLAS kernels and thread counts"),
-           ("tests/test_properties", "property-based"), ("tests/", "unit and integration"))
+#: Test groups of the time summary: path prefix -> group (the first match counts). The folders of
+#: tests/ match the package: unit/<layer>, exercises, student_view (what a student sees: nbval checks,
+#: the claims of the notebooks, JupyterLab in a browser, the offline book), deploy, meta.
+_GROUPS = (("notebooks/", "notebooks under nbval"), ("tests/student_view/test_browser", "browser (JupyterLab, Chromium)"),
+           ("tests/unit/teaching/test_book", "book (offline site)"), ("tests/deploy/test_nbgrader", "nbgrader course kit"),
+           ("tests/deploy/test_hub", "JupyterHub, 3 users"), ("tests/deploy/test_wheel", "wheel install"),
+           ("tests/meta/test_blas_kernels", "other BLAS kernels and thread counts"),
+           ("tests/unit/test_properties", "property-based"), ("tests/exercises/", "exercise checkers"),
+           ("tests/", "unit and integration"))
 _GROUP_TIMES: dict = {}
 
-#: Markers by file (the first matching prefix counts); ``python3 dev.py test --fast`` deselects all of them
-#: (the exercise checkers too: they run model solutions) and the tests marked ``slow`` in their files (each starts a kernel, a server or a subprocess, or takes > 3 s).
-_MARKS = (("notebooks/", "notebooks"), ("tests/test_browser", "browser"), ("tests/test_book_offline", "browser"),
-          ("tests/test_hub", "deploy"), ("tests/test_wheel_install", "deploy"), ("tests/test_nbgrader", "deploy"),
-          ("tests/test_book", "deploy"), ("tests/test_blas_kernels", "kernels"), ("tests/test_exercise", "exercises"))
+#: Markers by path (the first matching prefix counts); ``python3 dev.py test --fast`` deselects all of them
+#: (the exercise checkers too: they run model solutions) and the tests marked ``slow`` in their files (each
+#: starts a kernel, a server or a subprocess, or takes > 3 s).
+_MARKS = (("notebooks/", "notebooks"), ("tests/student_view/test_browser", "browser"),
+          ("tests/student_view/test_book_offline", "browser"), ("tests/deploy/", "deploy"),
+          ("tests/unit/teaching/test_book", "deploy"), ("tests/meta/test_blas_kernels", "kernels"),
+          ("tests/exercises/", "exercises"))
 
 
 def pytest_collection_modifyitems(config, items):

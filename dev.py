@@ -126,7 +126,7 @@ def ensure_env(env: Env) -> None:
               [npm, "ci", "--prefix", BOOK_ASSETS, "--no-audit", "--no-fund", "--ignore-scripts"])
     else:
         print("  note: npm not found: the offline book needs `npm ci --prefix workbook/teaching/assets`"
-              + (" and tests/test_hub.py `npm ci --prefix hub`" if env.hub_proxy else ""))
+              + (" and tests/deploy/test_hub.py `npm ci --prefix hub`" if env.hub_proxy else ""))
     settings = env.dir / "share" / "jupyter" / "lab" / "settings"
     settings.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(LAB_OVERRIDES, settings / "overrides.json")

@@ -1,4 +1,4 @@
-"""JupyterHub configuration for a local, throw-away hub (tests/test_hub.py, or a try-out).
+"""JupyterHub configuration for a local, throw-away hub (tests/deploy/test_hub.py, or a try-out).
 
 Everything runs on 127.0.0.1 under the current OS user:
 

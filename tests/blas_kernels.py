@@ -1,4 +1,4 @@
-"""Which OpenBLAS kernel numpy runs, and which other kernels this CPU can run (for tests/test_blas_kernels.py).
+"""Which OpenBLAS kernel numpy runs, and which other kernels this CPU can run (for tests/meta/test_blas_kernels.py).
 
 numpy's and scipy's wheels ship OpenBLAS built with DYNAMIC_ARCH: it picks its
 kernels by CPU at import, and the environment variable ``OPENBLAS_CORETYPE``

@@ -8,7 +8,7 @@ switches them live):
   cell's outputs: a drawing cell shows a PNG, no figure shows as text, no
   traceback on stderr; images inside widgets travel over comms, which nbval
   does not record, so widget cells are left to the browser);
-* in **JupyterLab**, by ``tests/test_browser.py``, which applies
+* in **JupyterLab**, by ``tests/student_view/test_browser.py``, which applies
   :func:`check_cell` to each cell's outputs from JupyterLab's own model and
   counts the images rendered in that cell's DOM (widget images included), so
   a notebook there must also show :func:`expected_images` images and

@@ -1,7 +1,7 @@
 """Names that vulture (dead-code finder) reports but that are used, each with the reason.
 
 vulture reads this file as code: an attribute access here counts as a use. See
-``tests/test_architecture.py::test_no_dead_code``.
+``tests/meta/test_architecture.py::test_no_dead_code``.
 """
 from workbook.partII.params import TwoMassParameters
 from workbook.partII.lp.verify import Verification

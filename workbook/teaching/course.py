@@ -25,7 +25,7 @@ notebook that poses a registered exercise, an nbgrader *source* notebook
 * every other cell is left as it is (not graded, not locked).
 
 The sources are generated, not committed (``course/.gitignore``): they are a
-function of the notebooks and the registry, and ``tests/test_nbgrader.py``
+function of the notebooks and the registry, and ``tests/deploy/test_nbgrader.py``
 builds them afresh.
 """
 from __future__ import annotations

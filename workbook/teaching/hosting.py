@@ -16,7 +16,7 @@ From it, ``python -m workbook hosting`` writes
   nothing.
 
 ``python -m workbook hosting --check`` lists what is out of step and writes
-nothing (``tests/test_hosting.py`` runs it). This is a maintainer's tool: it
+nothing (``tests/unit/teaching/test_hosting.py`` runs it). This is a maintainer's tool: it
 reads and writes the checkout, not the installed package.
 """
 from __future__ import annotations

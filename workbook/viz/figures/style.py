@@ -3,7 +3,7 @@
 The colour roles are chosen to stay apart for readers with a colour-vision
 deficiency: :func:`palette_distance` simulates protanopia, deuteranopia and
 tritanopia (Machado, Oliveira and Fernandes 2009, severity 1) and returns the
-smallest CIELAB distance between two roles; ``tests/test_figures_export.py``
+smallest CIELAB distance between two roles; ``tests/unit/viz/test_figures_export.py``
 keeps it at 20 or more (the former palette reached 11 under deuteranopia).
 """
 from __future__ import annotations

@@ -54,7 +54,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 HUB = ROOT / "hub"
 CONFIG = HUB / "jupyterhub_config.py"
 CHP = HUB / "node_modules" / ".bin" / "configurable-http-proxy"

@@ -144,7 +144,7 @@ def test_release_holds_no_reveal_cell(course, stem):
     from workbook.teaching.course import REVEAL_TAG
     root, _ = course
     a = assignment_name(stem)
-    committed = nbformat.read(Path(__file__).resolve().parents[1] / "notebooks" / f"{stem}.ipynb", as_version=4)
+    committed = nbformat.read(Path(__file__).resolve().parents[2] / "notebooks" / f"{stem}.ipynb", as_version=4)
     reveal = [c.source for c in committed.cells if REVEAL_TAG in c.metadata.get("tags", [])]
     assert reveal, f"{stem} has no reveal cell: pick a notebook of the kit test that has one"
     for version in ("source", "release"):

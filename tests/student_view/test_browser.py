@@ -45,11 +45,11 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from browser_support import need_browser  # noqa: E402
 from notebook_checks import EXPECTED_CLIPS, NOTEBOOKS, check_cell, expected_images  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 #: Notebook 12 again, with the live clip mode switched on in its first cell.
 LIVE_NOTEBOOK = "12_explorer_partI_live.ipynb"
 RUN_TIMEOUT_MS = 240_000

@@ -2,7 +2,7 @@
 
 What every checker shares (model solution *correct*, ``None`` *not attempted*,
 junk never raises, hints hide the reference) is tested for every exercise in
-``tests/test_exercises.py``. Here, what is particular to Part I's checkers:
+``tests/exercises/test_exercises.py``. Here, what is particular to Part I's checkers:
 
 * they are registered with their notebook and answer variable;
 * their model solutions are self-contained: they need not even the notebook's imports;

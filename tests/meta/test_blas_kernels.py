@@ -30,13 +30,14 @@ import pytest
 
 from blas_kernels import other_kernels
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.kernels
 
 #: The unit tests whose results are numbers computed with BLAS/LAPACK (simulators, LPs, fits, studies).
-NUMERIC_TESTS = ("test_core.py", "test_partI_impulse.py", "test_partI_extra.py", "test_linear_axis.py",
-                 "test_partII_lp.py", "test_partII_sim.py", "test_partII_margin.py", "test_partII_regressions.py",
-                 "test_partII_testbed.py", "test_reproduce.py")
+NUMERIC_TESTS = ("unit/core/test_core.py", "unit/partI/test_partI_impulse.py", "unit/partI/test_partI_extra.py",
+                 "unit/partI/test_linear_axis.py", "unit/partII/test_partII_lp.py", "unit/partII/test_partII_sim.py",
+                 "unit/partII/test_partII_margin.py", "unit/partII/test_partII_regressions.py",
+                 "unit/partII/test_partII_testbed.py", "unit/teaching/test_reproduce.py")
 #: The notebooks that compute (simulations, LPs, studies), run under nbval.
 COMPUTING_NOTEBOOKS = ("03", "04", "06", "07", "10", "11", "14", "15", "16")
 

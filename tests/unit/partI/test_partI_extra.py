@@ -358,7 +358,7 @@ def test_study_settings_load_with_units_and_provenance():
 # -- package rules on these modules ------------------------------------------------------------
 
 def test_docstrings_of_the_new_modules():
-    spec = importlib.util.spec_from_file_location("_docs", Path(__file__).with_name("test_docstrings.py"))
+    spec = importlib.util.spec_from_file_location("_docs", Path(__file__).resolve().parents[2] / "meta" / "test_docstrings.py")
     docs = importlib.util.module_from_spec(spec)
     sys.modules["_docs"] = docs          # its dataclasses look their module up
     spec.loader.exec_module(docs)

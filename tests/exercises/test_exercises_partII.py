@@ -2,7 +2,7 @@
 
 What every checker shares (model solution *correct*, ``None`` *not attempted* at
 once, junk never raises, hints hide the reference) is tested for every exercise
-in ``tests/test_exercises.py``. Here, what is particular to the checkers of
+in ``tests/exercises/test_exercises.py``. Here, what is particular to the checkers of
 ``partII_lp``: each notebook has 3-5 exercises of the four kinds; a wrong answer
 of the right type is graded *wrong* (or *close*) and its hint names a notebook
 without giving numbers beyond equation, cell and notebook references, or code;

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pytest
 
-PKG = Path(__file__).resolve().parents[1] / "workbook"
+PKG = Path(__file__).resolve().parents[2] / "workbook"
 ALLOWED = {"core": {"core"}, "partI": {"core", "partI"}, "partII": {"core", "partII"},
            "viz": {"core", "partI", "partII", "viz"},
            "teaching": {"core", "partI", "partII", "viz", "teaching"},

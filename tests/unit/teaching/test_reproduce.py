@@ -12,7 +12,7 @@ import pytest
 from workbook.teaching.cli import main
 from workbook.teaching.reproduce import markdown_table, report
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 pytestmark = pytest.mark.slow          # the whole report is computed once for this file (about 10 s)
 REQUIRED = ("partII.t_min_nominal_s", "partII.t_min_robust_s", "partII.t_min_braking_s", "partII.rigid_bound_s",
             "partII.t_min_nominal_T5ms_s", "partII.residual_exact_nominal_k+1pct_rad",
