@@ -15,7 +15,7 @@ import pytest
 
 matplotlib.use("Agg")     # this process only: the notebooks' kernels keep the inline backend
 sys.path.insert(0, str(Path(__file__).resolve().parent / "tests"))
-from answer_leaks import answer_variable, exercise_of, find_leaks, output_texts  # noqa: E402
+from answer_leaks import answer_variable, exercise_of, find_leaks, markdown_text, output_texts  # noqa: E402
 from notebook_checks import EXPECTED_CLIPS, check_cell  # noqa: E402
 
 
@@ -130,9 +130,10 @@ def _check_no_answer_above(item, notebook) -> None:
                 break
             code_seen += 1
         elif cell.cell_type == "markdown":
-            markdown.append(cell.source)
+            markdown.append(markdown_text(cell.source))
     leaks = find_leaks(eid, markdown + getattr(notebook, "workbook_texts", []))
-    assert not leaks, f"the answer of exercise {eid} is shown above it: " + "; ".join(leaks[:3])
+    if leaks:
+        pytest.fail(f"the answer of exercise {eid} is shown above it: " + "; ".join(leaks[:3]), pytrace=False)
 
 
 @pytest.hookimpl(wrapper=True)

@@ -116,7 +116,7 @@ def _typical(exercise_id):
         "15.1": lambda: (ref[0], -ref[1]),                  # wrong sign of the amplitude
         "15.2": lambda: 2 * ref,                            # a factor 2
         "15.3": lambda: {"band": 10.0, "max_pulses": 4},    # band in mrad instead of rad
-        "16.1": lambda: rigid_bound(p.J1 + p.J2, p.Umax, p.fc, p.x_f).t_min,   # the coasting bound (no braking)
+        "16.1": lambda: rigid_bound(p.J1 + p.J2, p.Umax, p.fc, 2 * p.x_f).t_min,   # the coasting bound (no braking)
         "16.2": lambda: ref * 1e3,                          # mrad instead of rad
         "16.3": lambda: {"eps": 1.0, "braking": False},     # eps above the cap (C2)
     }[exercise_id]()
@@ -203,7 +203,8 @@ def test_hidden_test_catches_a_function_that_only_memorised_the_visible_cases():
 
 #: Exercises whose answer is one or more non-integer numbers, with one right value (not a design range):
 #: every usual slip (grading.SLIPS) must be named in the hint. Kept equal to the registry by the test below.
-SLIP_IDS = []
+SLIP_IDS = ["1.1", "1.3", "1.4", "3.4", "4.1", "5.2", "5.3", "6.1", "7.1", "7.2", "8.1", "8.2", "8.3", "10.2", "10.3",
+            "11.1", "11.2", "11.3", "12.1", "13.1", "13.2", "13.3", "14.1", "14.2", "15.1", "15.2", "16.1", "16.2"]
 #: Answers asked as a magnitude (|...|): the sign is not a slip there.
 MAGNITUDES = {"11.3"}
 
@@ -250,9 +251,9 @@ def test_a_ruled_out_method_is_named_not_close():
     assert first_order.status == "wrong" and "first-order form" in first_order.message
     p = load_two_mass()
     J = p.J1 + p.J2
-    no_braking = check("16.1", rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=False).t_min, show=False)
+    no_braking = check("16.1", rigid_body_min_time(J, p.Umax, p.fc, 2 * p.x_f, braking=False).t_min, show=False)
     assert no_braking.status == "wrong" and "without braking" in no_braking.message
-    frictionless = check("16.1", 2 * math.sqrt(p.x_f * J / p.Umax), show=False)   # bang-bang with fc = 0
+    frictionless = check("16.1", 2 * math.sqrt(2 * p.x_f * J / p.Umax), show=False)   # bang-bang, fc = 0, 2 x_f
     assert frictionless.status == "wrong" and "frictionless" in frictionless.message
 
 

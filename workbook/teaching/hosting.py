@@ -179,10 +179,14 @@ def readme_block(root, host: Hosting) -> str:
 
 
 def _with_setup_cell(nb: dict, source: str) -> dict:
-    """``nb`` with its set-up cell (tagged :data:`CELL_TAG`) holding ``source``, after the title."""
+    """``nb`` with its set-up cell (tagged :data:`CELL_TAG`) holding ``source``, after the title.
+
+    The cell's input is collapsed (``jupyter.source_hidden``): outside Colab it does nothing, and a
+    student in JupyterLab sees one collapsed line instead of an installation address.
+    """
     cells = [c for c in nb["cells"] if CELL_TAG not in c.get("metadata", {}).get("tags", [])]
     cell = {"cell_type": "code", "execution_count": None, "id": "colab-setup",
-            "metadata": {"tags": [CELL_TAG, REMOVE_TAG]}, "outputs": [],
+            "metadata": {"jupyter": {"source_hidden": True}, "tags": [CELL_TAG, REMOVE_TAG]}, "outputs": [],
             "source": source.splitlines(keepends=True)}
     at = 1 if cells and cells[0]["cell_type"] == "markdown" else 0
     return dict(nb, cells=cells[:at] + [cell] + cells[at:])

@@ -334,7 +334,7 @@ def test_checkers_grade_reference_close_wrong_and_unattempted():
     assert first_order.status == "wrong" and "first-order form" in first_order.message    # a ruled-out method
     assert check("6.1", 1.01 * ref, show=False).status == "close"
     assert check("6.1", "no idea", show=False).status == "wrong"
-    ref2 = S.sampling_sweep([1000.0], alphas=[0.9])[0]["control (i)"]
+    ref2 = S.sampling_sweep([700.0], alphas=[0.9])[0]["control (i)"]
     assert check("6.2", ref2, show=False).status == "correct"
     assert check("6.2", ref2 + 1, show=False).status == "close"
     assert check("6.3", 2e-5, show=False).status == "correct"

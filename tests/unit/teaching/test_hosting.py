@@ -34,6 +34,7 @@ def test_every_notebook_has_the_setup_cell_as_its_first_code_cell():
         cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
         code = [c for c in cells if c["cell_type"] == "code"]
         assert CELL_TAG in code[0]["metadata"]["tags"], path.name
+        assert code[0]["metadata"].get("jupyter", {}).get("source_hidden") is True, path.name   # collapsed
         assert "".join(code[0]["source"]) == colab_cell_source(host), path.name
         assert sum(CELL_TAG in c.get("metadata", {}).get("tags", []) for c in cells) == 1, path.name
 

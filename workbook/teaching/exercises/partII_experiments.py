@@ -49,14 +49,14 @@ def _ex_14_1(answer, u_fine=None, params=None) -> Verdict:
 
 @exercise("14.2", _NB14, "predict", points=2, unattempted=_NONE)
 def _ex_14_2(answer, u_fine=None, params=None) -> Verdict:
-    """The steady-state error (rad) of the 1 ms nominal profile on a plant with 5 % more friction.
+    """The steady-state error (rad) of the 1 ms nominal profile on a plant with 3 % more friction.
 
     Nothing else varied, 0.5 s after the profile; ``u_fine`` and ``params`` as in 14.1."""
     p = load_two_mass() if params is None else params
     u = _fine_profile(p, u_fine)
-    d = RunDraw(0, 1.05, 0.0, 0.0, 1.0, np.zeros(JITTER_POOL))
+    d = RunDraw(0, 1.03, 0.0, 0.0, 1.0, np.zeros(JITTER_POOL))
     ref = virtual_run(p, u, p.T, d, 0.5).final_error
-    return grade_values("14.2", answer, ref, "rad", "scale fc and fs by 1.05 (eq. (2)), nothing else, "
+    return grade_values("14.2", answer, ref, "rad", "scale fc and fs by 1.03 (eq. (2)), nothing else, "
                         "and read theta1 at rest minus x_f: the sign says short or long", 0.02, 0.2)
 
 

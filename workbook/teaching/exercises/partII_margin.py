@@ -26,14 +26,15 @@ _P = ("from workbook.partII import load_two_mass, min_time, rigid_body_min_time\
 
 @exercise("16.1", _NB, "compute", unattempted=_NONE)
 def _ex_16_1(answer, params=None) -> Verdict:
-    """The rigid-body minimum time with braking (s)."""
+    """The rigid-body minimum time with braking (s) for a move twice as long, 2 x_f (not the notebook's move)."""
     p = load_two_mass() if params is None else params
     J = p.J1 + p.J2
-    ref = rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=True).t_min
+    x_move = 2.0 * p.x_f
+    ref = rigid_body_min_time(J, p.Umax, p.fc, x_move, braking=True).t_min
     ruled_out = {"this is the bound without braking (friction against both phases), which the exercise "
-                 "rules out": rigid_body_min_time(J, p.Umax, p.fc, p.x_f, braking=False).t_min,
+                 "rules out": rigid_body_min_time(J, p.Umax, p.fc, x_move, braking=False).t_min,
                  "this is the frictionless bound: friction slows the start and helps the braking":
-                 2.0 * math.sqrt(p.x_f * J / p.Umax)}          # bang-bang, +Umax then -Umax, fc = 0
+                 2.0 * math.sqrt(x_move * J / p.Umax)}          # bang-bang, +Umax then -Umax, fc = 0
     return grade_values("16.1", answer, ref, "s", "accelerate at (Umax - fc)/J, brake at (Umax + fc)/J: "
                         "eq. (R2), section 1 of notebook 16 (friction helps the braking)", 1e-3, 0.05,
                         named=ruled_out)
@@ -41,12 +42,14 @@ def _ex_16_1(answer, params=None) -> Verdict:
 
 @exercise("16.2", _NB, "predict", points=2, unattempted=_NONE)
 def _ex_16_2(answer, params=None) -> Verdict:
-    """The exact-plant miss after settling (rad) of the minimum-time profile with braking, 1 % more fc."""
+    """The exact-plant miss after settling (rad) of the minimum-time profile with braking, 2 % more fc.
+
+    2 %: the notebook prints the misses at 0.1, 0.3, 1 and 3 %."""
     p = load_two_mass() if params is None else params
     r = min_time(p, braking=True)
-    return grade_values("16.2", answer, exact_misses(p, r.u, r.T, rel_fc=0.01)[1], "rad",
+    return grade_values("16.2", answer, exact_misses(p, r.u, r.T, rel_fc=0.02)[1], "rad",
                         "the exact plant, not the linear model: the deficit acts on theta1 through "
-                        "d theta1(t_f)/d fc (eq. (5)); the spring does not cancel it", 0.05, 0.3)
+                        "d theta1(t_f)/d fc (eq. (5)); the spring does not cancel it", 0.01, 0.3)
 
 
 @exercise("16.3", _NB, "design", points=2, unattempted=_NONE)

@@ -91,10 +91,12 @@ def _ex_1_3(answer) -> Verdict:
 
 @exercise("1.4", _NB[1], "compute", variable="answer_1_4")
 def _ex_1_4(answer) -> Verdict:
-    """Width (m) of the set E_x of rest positions from (-0.3 m, 20 m/s) for D in [20, 35] 1/s."""
-    lo, hi = DampedMass(27.5, 20.0, 35.0).equilibrium_set(_X0)
+    """Width (m) of the set E_x of rest positions from (-0.2 m, 10 m/s) for D in [20, 35] 1/s.
+
+    Another start than the notebook's worked example (-0.3 m, 20 m/s), whose E_x the notebook prints."""
+    lo, hi = DampedMass(27.5, 20.0, 35.0).equilibrium_set([-0.2, 10.0])
     return grade_number("1.4", answer, hi - lo, "m", "notebook 01, the set E_x in the introduction: its ends "
-                        "belong to the two damping bounds; subtract them")
+                        "belong to the two damping bounds, x0 + v0/D; subtract them for this start")
 
 
 # ---------------------------------------------------------------- notebook 02: control (i)
@@ -202,8 +204,10 @@ def _ex_3_3(answer) -> Verdict:
 
 @exercise("3.4", _NB[3], "predict", variable="answer_3_4")
 def _ex_3_4(answer) -> Verdict:
-    """Growth of |x*| per cycle of the ideal law with alpha = 0.9, beta = 20 1/s at constant D = 10 1/s."""
-    return grade_number("3.4", answer, _ideal_rho(0.9, 20.0, 10.0), "-", "notebook 03, the cycle map: "
+    """Growth of |x*| per cycle of the ideal law with alpha = 0.8, beta = 25 1/s at constant D = 12 1/s.
+
+    Not the side-by-side cell's design (alpha = 0.9, beta = 20 1/s, D = 10 1/s), whose ratio the notebook prints."""
+    return grade_number("3.4", answer, _ideal_rho(0.8, 25.0, 12.0), "-", "notebook 03, the cycle map: "
                         "evaluate the cycle ratio for this design and damping", rel_correct=1e-4)
 
 

@@ -35,9 +35,11 @@ def _ex_6_1(answer) -> Verdict:
 
 @exercise("6.2", _NB6, "predict", variable="answer_6_2", points=2)
 def _ex_6_2(answer) -> Verdict:
-    """Number of control-(i) impulses of the sampled law at 1 kHz, alpha = 0.9 (numerical example)."""
+    """Number of control-(i) impulses of the sampled law at 700 Hz, alpha = 0.9 (numerical example).
+
+    700 Hz is not one of the rates of the notebook's sampling table, which shows the counts it simulates."""
     from ...partI.sampling import sampling_sweep
-    ref = sampling_sweep([1000.0], alphas=[0.9])[0]["control (i)"]
+    ref = sampling_sweep([700.0], alphas=[0.9])[0]["control (i)"]
     return grade_int("6.2", answer, ref, "each crossing multiplies |v| by the ratio of eq. (12) with the "
                      "detection delay (section 2 of notebook 06); count the crossings until |v| falls to the "
                      "velocity dead band, or count the impulses of control (i) only, not all impulses", close=2)
@@ -96,7 +98,7 @@ def _ex_7_2(answer) -> Verdict:
                         "Coulomb friction acts against the velocity like extra damping when the input is "
                         "small (d_eq of section 1 of notebook 07): the identified d is not the paper's "
                         "nominal value; run the experiment of section 1 at the exercise's level",
-                        rel_correct=0.05, rel_close=0.2)
+                        rel_correct=0.01, rel_close=0.2)
 
 
 def _pd_rows(w: float):
