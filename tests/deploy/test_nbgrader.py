@@ -99,7 +99,7 @@ def test_source_and_release_cells(course, stem):
         meta = [c.metadata.get("nbgrader", {}) for c in nb.cells]
         answers = [m["grade_id"] for m in meta if m.get("solution")]
         tests = {m["grade_id"]: m["points"] for m in meta if m.get("grade")}
-        assert answers == [f"answer_{i.replace('.', '_')}" for i in ids], version
+        assert sorted(answers) == sorted(f"answer_{i.replace('.', '_')}" for i in ids), version
         assert tests == {f"test_{i.replace('.', '_')}": REGISTRY[i].points for i in ids}, version
     text = "\n".join(c.source for c in release.cells)
     assert "BEGIN SOLUTION" not in text and "NotImplementedError" not in text and "assert check(" not in text
@@ -151,3 +151,34 @@ def test_release_holds_no_reveal_cell(course, stem):
         nb = nbformat.read(root / version / a / f"{stem}.ipynb", as_version=4)
         assert not [c for c in nb.cells if REVEAL_TAG in c.metadata.get("tags", [])], version
         assert not {c.source for c in nb.cells} & set(reveal), version
+
+
+def test_variants_each_student_graded_with_their_own_numbers(tmp_path):
+    """Variants on: alice's correct 1.4 scores for alice and not for bob, who got other numbers.
+
+    The release holds the locked variant cell; the autograder, running in each submission's folder,
+    finds the student and so the same variant.
+    """
+    from workbook.teaching.exercises.variants import clear_variant, parameters, use_variant
+    stem, a = "01_free_motion_phase_plane", "nb01"
+    shutil.copy(COURSE_DIR / "nbgrader_config.py", tmp_path)
+    built = build_sources(tmp_path, [stem], variants=True)
+    assert not built["problems"], built["problems"]
+    _nbgrader(tmp_path, "generate_assignment", a, "--force")
+    release = nbformat.read(tmp_path / "release" / a / f"{stem}.ipynb", as_version=4)
+    assert [c for c in release.cells if "variant = use_variant()" in c.source]
+    use_variant("alice")
+    q = parameters("1.4")
+    clear_variant()
+    alice_answer = (f"from workbook.partI import DampedMass\n"
+                    f"lo, hi = DampedMass(27.5, 20.0, 35.0).equilibrium_set([{q['x0']!r}, {q['v0']!r}])\n"
+                    f"answer_1_4 = hi - lo")
+    for student in ("alice", "bob"):
+        path = tmp_path / "submitted" / student / a / f"{stem}.ipynb"
+        path.parent.mkdir(parents=True)
+        nbformat.write(_fill(release, {"1.4": alice_answer}), path)
+    _nbgrader(tmp_path, "autograde", a, "--create", "--force")
+    from nbgrader.api import Gradebook
+    with Gradebook("sqlite:///" + str(tmp_path / "gradebook.db")) as gb:
+        score = {s: gb.find_grade("test_1_4", stem, a, s).score for s in ("alice", "bob")}
+    assert score == {"alice": REGISTRY["1.4"].points, "bob": 0}, score

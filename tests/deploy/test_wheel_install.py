@@ -12,6 +12,7 @@ path added this way, so ``import workbook`` can only find the installed wheel
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import sysconfig
@@ -55,6 +56,12 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     for stem in ("partI_numerical_example", "linear_axis", "two_mass"):
         assert f"workbook/data/{stem}.json" in names, names
+    # no model solution in the student's package: no course kit file, no line that assigns an answer
+    assert not [n for n in names if n.startswith("course/") or n.endswith("solutions.toml")], names
+    with zipfile.ZipFile(wheel) as zf:
+        assigning = [n for n in names if n.endswith(".py")
+                     and re.search(r"^\s*answer_\d+_\d+\s*=\s*(?!None)", zf.read(n).decode(), re.M)]
+    assert not assigning, f"model-solution code in the wheel: {assigning}"
     env_dir = tmp_path / "venv"
     venv.EnvBuilder(with_pip=True).create(env_dir)
     py = env_dir / ("Scripts" if os.name == "nt" else "bin") / "python"

@@ -22,6 +22,12 @@ notebook that poses a registered exercise, an nbgrader *source* notebook
 * a cell tagged ``reveal`` (a predict-then-verify exercise's reveal cell, which
   follows the exercise's check cell in the notebooks and shows the answer) is
   left out: the graded release shows no answer at all;
+* with per-student variants on (``variants = true`` in ``course/course.toml``,
+  :func:`load_course_settings`), a locked cell ``variant = use_variant()``
+  after the import of ``check`` in every notebook with a varied exercise
+  (:mod:`workbook.teaching.exercises.variants`): each student gets and sees
+  their own numbers, and the autograder, running in the student's submission
+  folder, grades with the same ones;
 * every other cell is left as it is (not graded, not locked).
 
 The sources are generated, not committed (``course/.gitignore``): they are a
@@ -39,8 +45,8 @@ from pathlib import Path
 from ..core.errors import ParameterError
 from .book import NOTEBOOK_DIR
 
-__all__ = ["COURSE_DIR", "REVEAL_TAG", "Solution", "load_solutions", "assignment_name", "answer_cell_index",
-           "source_notebook", "build_sources"]
+__all__ = ["COURSE_DIR", "REVEAL_TAG", "Solution", "load_solutions", "load_course_settings", "assignment_name",
+           "answer_cell_index", "source_notebook", "build_sources"]
 
 #: The course folder of the repository (``nbgrader_config.py``, ``solutions.toml``, ``source/``).
 COURSE_DIR = NOTEBOOK_DIR.parent / "course"
@@ -103,6 +109,47 @@ def load_solutions(path=None) -> dict:
                                  f"hidden_cases = a list of argument lists")
         out[eid] = Solution(code.strip("\n") + "\n", tuple(tuple(c) for c in cases))
     return out
+
+
+def load_course_settings(path=None) -> dict:
+    """The course's settings, ``course/course.toml``: ``{"variants": bool}`` (per-student variants, default off).
+
+    Parameters
+    ----------
+    path : path-like, optional
+        The TOML file (default ``COURSE_DIR / "course.toml"``; a missing file means the defaults).
+
+    Returns
+    -------
+    dict
+    """
+    path = Path(path) if path is not None else COURSE_DIR / "course.toml"
+    if not path.exists():
+        return {"variants": False}
+    try:
+        with open(path, "rb") as f:
+            table = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"the course settings {path} cannot be read: {exc}") from None
+    unknown = sorted(set(table) - {"variants"})
+    if unknown:
+        raise ParameterError(f"{path}: unknown settings {unknown}; the one setting is variants = true or false")
+    variants = table.get("variants", False)
+    if not isinstance(variants, bool):
+        raise ParameterError(f"{path}: variants must be true or false, got {variants!r}")
+    return {"variants": variants}
+
+
+def _variant_cell(nbformat):
+    cell = nbformat.v4.new_code_cell("# Your variant: the numbers of the varied exercises below are your own.\n"
+                                     "from workbook.teaching.exercises.variants import use_variant\n"
+                                     "variant = use_variant()\n"
+                                     "variant")
+    cell.id = "variant"
+    cell.metadata["nbgrader"] = _meta("variant", False, False)
+    cell.metadata["nbgrader"]["locked"] = True
+    cell.metadata["tags"] = ["variant"]
+    return cell
 
 
 def assignment_name(notebook: str) -> str:
@@ -177,7 +224,7 @@ def _test_cell(nbformat, ex, solution: Solution):
     return cell
 
 
-def source_notebook(nb, exercises, solutions: dict):
+def source_notebook(nb, exercises, solutions: dict, variants: bool = False):
     """The nbgrader source version of ``nb`` (a copy; ``nb`` is not changed).
 
     Parameters
@@ -188,6 +235,8 @@ def source_notebook(nb, exercises, solutions: dict):
         Its registered exercises.
     solutions : dict
         ``{id: Solution}`` (:func:`load_solutions`), one for each of ``exercises``.
+    variants : bool
+        Insert the per-student variant cell (if the notebook has a varied exercise).
 
     Returns
     -------
@@ -208,13 +257,18 @@ def source_notebook(nb, exercises, solutions: dict):
         if "from workbook.teaching.exercises import check" not in "".join(c.source for c in out.cells[:i]):
             raise ParameterError(f"the notebook must import check from workbook.teaching.exercises before "
                                  f"exercise {ex.id}")
+    from .exercises.variants import VARIED
+    if variants and any(ex.id in VARIED for ex in exercises):
+        at = next(i for i, c in enumerate(out.cells)
+                  if c.cell_type == "code" and "from workbook.teaching.exercises import check" in c.source)
+        out.cells.insert(at + 1, _variant_cell(nbformat))
     for cell in out.cells:
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
     return out
 
 
-def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=None) -> dict:
+def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=None, variants=None) -> dict:
     """Write the nbgrader source notebooks ``<course_dir>/source/<assignment>/<notebook>.ipynb``.
 
     Parameters
@@ -227,6 +281,8 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=
         Where the notebooks are (default: the repository's ``notebooks/``).
     solutions : path-like, optional
         The model solutions (default the course kit's ``course/solutions.toml``, :func:`load_solutions`).
+    variants : bool, optional
+        Per-student variants (default the setting of ``course/course.toml``, :func:`load_course_settings`).
 
     Returns
     -------
@@ -240,6 +296,10 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=
     course = Path(course_dir) if course_dir is not None else COURSE_DIR
     src_dir = Path(notebook_dir) if notebook_dir is not None else NOTEBOOK_DIR
     solutions = load_solutions(solutions)
+    if variants is None:
+        variants = load_course_settings()["variants"]
+    if not isinstance(variants, bool):
+        raise ParameterError(f"variants must be True or False, got {variants!r}")
     by_nb: dict[str, list] = {}
     for ex in load_checkers().values():
         by_nb.setdefault(ex.notebook, []).append(ex)
@@ -251,7 +311,7 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=
     for stem in wanted:
         nb = nbformat.read(src_dir / f"{stem}.ipynb", as_version=4)
         try:
-            out = source_notebook(nb, by_nb[stem], solutions)
+            out = source_notebook(nb, by_nb[stem], solutions, variants)
         except ParameterError as exc:
             problems[stem] = str(exc)
             continue

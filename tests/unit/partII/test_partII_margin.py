@@ -98,8 +98,8 @@ def test_checkers(p, capsys):
     assert status("16.1", None) == "not attempted"
     assert status("16.3", None) == "not attempted"
     J = p.J1 + p.J2
-    assert status("16.1", rigid_bound(J, p.Umax, p.fc, p.x_f, True).t_min) == "correct"
-    assert status("16.1", rigid_bound(J, p.Umax, p.fc, p.x_f).t_min) == "wrong"    # no braking
+    assert status("16.1", rigid_bound(J, p.Umax, p.fc, 2 * p.x_f, True).t_min) == "correct"
+    assert status("16.1", rigid_bound(J, p.Umax, p.fc, 2 * p.x_f).t_min) == "wrong"    # no braking (the move is 2 x_f)
     assert status("16.1", "abc") == "wrong"
     assert status("16.2", 0.01 * p.fc * 3066) == "wrong"                          # no-braking linear miss
     assert status("16.3", {"eps": 1e-4, "braking": False}) == "wrong"

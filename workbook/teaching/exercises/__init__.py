@@ -12,6 +12,8 @@ Modules, one concept each (every checker lives here, none in the science layers)
 - :mod:`workbook.teaching.exercises.partII_margin`       the graders of notebook 16
 - :mod:`workbook.teaching.exercises.hidden`              the hidden test of the graded release (nbgrader):
   the registered checker plus, for a function answer, inputs the visible check never uses
+- :mod:`workbook.teaching.exercises.variants`            per-student variants of the numeric exercises of
+  notebooks 01, 03 and 16 (a course setting): a seed from the student's id, the same for the autograder
 
 Importing this package imports every checker module (:data:`CHECKER_MODULES`),
 so that each checker registers in :data:`~workbook.teaching.exercises.grading.EXERCISES`;

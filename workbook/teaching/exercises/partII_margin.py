@@ -15,6 +15,7 @@ from ...partII import load_two_mass, min_time
 from ...partII import rigid_body_min_time
 from ...partII.experiments.creep_margin import exact_misses, margin_row
 from .grading import Verdict, exercise, grade_values, parse_number
+from .variants import parameters
 
 __all__: list[str] = []
 
@@ -26,10 +27,10 @@ _P = ("from workbook.partII import load_two_mass, min_time, rigid_body_min_time\
 
 @exercise("16.1", _NB, "compute", unattempted=_NONE)
 def _ex_16_1(answer, params=None) -> Verdict:
-    """The rigid-body minimum time with braking (s) for a move twice as long, 2 x_f (not the notebook's move)."""
+    """The rigid-body minimum time with braking (s) for a move of 2 x_f (not the notebook's move; a variant's multiple)."""
     p = load_two_mass() if params is None else params
     J = p.J1 + p.J2
-    x_move = 2.0 * p.x_f
+    x_move = parameters("16.1")["distance"] * p.x_f
     ref = rigid_body_min_time(J, p.Umax, p.fc, x_move, braking=True).t_min
     ruled_out = {"this is the bound without braking (friction against both phases), which the exercise "
                  "rules out": rigid_body_min_time(J, p.Umax, p.fc, x_move, braking=False).t_min,

@@ -22,6 +22,7 @@ from ...core.sampled import simulate_sampled
 from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, beta_interval, design_plants,
                       simulate_ideal, stop_ratios)
 from .grading import Verdict, check_signature, exercise, grade_bool, grade_int, grade_number, parse_number
+from .variants import parameters
 
 __all__: list[str] = []
 
@@ -93,10 +94,13 @@ def _ex_1_3(answer) -> Verdict:
 def _ex_1_4(answer) -> Verdict:
     """Width (m) of the set E_x of rest positions from (-0.2 m, 10 m/s) for D in [20, 35] 1/s.
 
-    Another start than the notebook's worked example (-0.3 m, 20 m/s), whose E_x the notebook prints."""
-    lo, hi = DampedMass(27.5, 20.0, 35.0).equilibrium_set([-0.2, 10.0])
+    Another start than the notebook's worked example (-0.3 m, 20 m/s), whose E_x the notebook prints;
+    a per-student variant (:mod:`~workbook.teaching.exercises.variants`) changes the start."""
+    q = parameters("1.4")
+    lo, hi = DampedMass(27.5, 20.0, 35.0).equilibrium_set([q["x0"], q["v0"]])
     return grade_number("1.4", answer, hi - lo, "m", "notebook 01, the set E_x in the introduction: its ends "
-                        "belong to the two damping bounds, x0 + v0/D; subtract them for this start")
+                        "belong to the two damping bounds (where the free-motion line (14) meets the axis); subtract them "
+                        "for this start")
 
 
 # ---------------------------------------------------------------- notebook 02: control (i)
@@ -206,8 +210,10 @@ def _ex_3_3(answer) -> Verdict:
 def _ex_3_4(answer) -> Verdict:
     """Growth of |x*| per cycle of the ideal law with alpha = 0.8, beta = 25 1/s at constant D = 12 1/s.
 
-    Not the side-by-side cell's design (alpha = 0.9, beta = 20 1/s, D = 10 1/s), whose ratio the notebook prints."""
-    return grade_number("3.4", answer, _ideal_rho(0.8, 25.0, 12.0), "-", "notebook 03, the cycle map: "
+    Not the side-by-side cell's design (alpha = 0.9, beta = 20 1/s, D = 10 1/s), whose ratio the notebook prints;
+    a per-student variant changes the three numbers."""
+    q = parameters("3.4")
+    return grade_number("3.4", answer, _ideal_rho(q["alpha"], q["beta"], q["D"]), "-", "notebook 03, the cycle map: "
                         "evaluate the cycle ratio for this design and damping", rel_correct=1e-4)
 
 
