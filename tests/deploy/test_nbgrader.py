@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -32,6 +33,8 @@ NOTEBOOKS = {"06_sampling_pulses_noise": ("6.1", {"6.2": "answer_6_2 = 57   # ev
 STUB = "# YOUR CODE HERE (replace None above by your answer)"
 REGISTRY = load_checkers()
 SOLUTIONS = load_solutions()
+#: The grade cells named by autograde's "Attribute 'checksum' ... has changed!" warnings, per notebook.
+CHECKSUM_WARNINGS: dict = {}
 
 
 def _nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
@@ -63,6 +66,7 @@ def _fill(release, answers: dict):
 @pytest.fixture(scope="module")
 def course(tmp_path_factory):
     root = tmp_path_factory.mktemp("course")
+    warnings_seen = CHECKSUM_WARNINGS
     shutil.copy(COURSE_DIR / "nbgrader_config.py", root)
     built = build_sources(root, list(NOTEBOOKS))
     assert not built["problems"], built["problems"]
@@ -77,7 +81,8 @@ def course(tmp_path_factory):
             path = root / "submitted" / student / a / f"{stem}.ipynb"
             path.parent.mkdir(parents=True, exist_ok=True)
             nbformat.write(nb, path)
-        _nbgrader(root, "autograde", a, "--create", "--force")
+        logs = _nbgrader(root, "autograde", a, "--create", "--force")
+        warnings_seen[stem] = re.findall(r"Attribute 'checksum' for cell (\S+) has changed", logs.stdout + logs.stderr)
     from nbgrader.api import Gradebook
     scores = {}
     with Gradebook("sqlite:///" + str(root / "gradebook.db")) as gb:
@@ -182,3 +187,13 @@ def test_variants_each_student_graded_with_their_own_numbers(tmp_path):
     with Gradebook("sqlite:///" + str(tmp_path / "gradebook.db")) as gb:
         score = {s: gb.find_grade("test_1_4", stem, a, s).score for s in ("alice", "bob")}
     assert score == {"alice": REGISTRY["1.4"].points, "bob": 0}, score
+
+
+@pytest.mark.parametrize("stem", list(NOTEBOOKS))
+def test_checksum_warnings_name_only_hidden_test_cells(course, stem):
+    """nbgrader warns "checksum ... has changed" for every cell with hidden tests (jupyter/nbgrader#1961:
+    it stores the checksum before it clears the hidden tests, then restores the cell anyway). Those are
+    expected, one per test cell and submission; a warning on any other cell would mean a changed cell."""
+    ids = sorted(f"test_{e.id.replace('.', '_')}" for e in REGISTRY.values() if e.notebook == stem)
+    seen = CHECKSUM_WARNINGS[stem]
+    assert seen and set(seen) <= set(ids), seen
