@@ -244,7 +244,29 @@ def _run_notebook(page, notebook):
         f"() => {{ const w = {_PANEL}; const k = w.sessionContext.session"
         " && w.sessionContext.session.kernel; return k && k.status === 'idle'; }",
         timeout=90_000)
+    page.wait_for_timeout(1000)   # the kernel's info reply (language_info) arrives after idle
+    opened = page.evaluate(f"() => ({{dirty: {_PANEL}.context.model.dirty, "
+                           f"metadata: {_PANEL}.context.model.toJSON().metadata}})")
+    _assert_opens_unmodified(notebook, opened)
     page.evaluate(f"window.jupyterapp.commands.execute('notebook:run-all-cells', {{widgetId: {_PANEL}.id}})")
+
+
+def _assert_opens_unmodified(notebook: str, opened: dict) -> None:
+    """A notebook opens unmodified: the kernel's name and language info are the ones the file holds.
+
+    Only the Python patch version may differ from the file's (another machine's 3.11.x): JupyterLab
+    then writes the new version into the metadata, and that alone marks the notebook modified.
+    """
+    import sys
+    stored = json.loads((ROOT / "notebooks" / notebook).read_text(encoding="utf-8"))["metadata"]
+    meta = opened["metadata"]
+    assert meta.get("kernelspec") == stored["kernelspec"], (notebook, meta.get("kernelspec"))
+    same_python = stored["language_info"]["version"] == ".".join(map(str, sys.version_info[:3]))
+    info = dict(meta.get("language_info", {}))
+    if not same_python:
+        info["version"] = stored["language_info"]["version"]
+    assert info == stored["language_info"], (notebook, meta.get("language_info"))
+    assert not opened["dirty"] or not same_python, f"{notebook} is marked modified as soon as it opens"
 
 
 def _close_notebook(page):
