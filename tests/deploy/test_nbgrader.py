@@ -197,3 +197,15 @@ def test_checksum_warnings_name_only_hidden_test_cells(course, stem):
     ids = sorted(f"test_{e.id.replace('.', '_')}" for e in REGISTRY.values() if e.notebook == stem)
     seen = CHECKSUM_WARNINGS[stem]
     assert seen and set(seen) <= set(ids), seen
+
+
+@pytest.mark.parametrize("stem", list(NOTEBOOKS))
+def test_the_graded_release_shows_no_answer_anywhere(course, stem):
+    """The release as the autograder ran it: no output and no markdown, above or below, holds an answer."""
+    from answer_leaks import find_leaks, markdown_text, output_texts
+    root, _ = course
+    nb = nbformat.read(root / "autograded" / "empty" / assignment_name(stem) / f"{stem}.ipynb", as_version=4)
+    texts = [markdown_text(c.source) for c in nb.cells if c.cell_type == "markdown"]
+    texts += [t for c in nb.cells if c.cell_type == "code" for t in output_texts(c.get("outputs", []))]
+    leaks = {e.id: find_leaks(e.id, texts) for e in REGISTRY.values() if e.notebook == stem}
+    assert not {k: v for k, v in leaks.items() if v}, leaks

@@ -202,8 +202,10 @@ def test_checkers_grade_and_never_raise_on_none(params, nominal, capsys):
     """The checkers of notebooks 14 and 15 (``workbook.teaching.exercises.partII_experiments``)."""
     assert check("14.1", None).status == "not attempted"
     assert check("15.3", None).status == "not attempted"
-    assert check("15.2", analytic_min_time()[0]).status == "correct"
-    assert check("15.2", 2.07).status == "close"
+    far = analytic_min_time(MIPProblem(qf=-2.0))[0]                  # 15.2 asks for the target at qf = -2
+    assert check("15.2", far).status == "correct"
+    assert check("15.2", 1.01 * far).status == "close"
+    assert check("15.2", analytic_min_time()[0]).status == "wrong"   # the worked example's time
     assert check("15.2", 5.0).status == "wrong"
     n, U, _ = plan_pulse(0.02, 0.0, params, 0.005, sizing="rigid")
     assert check("15.1", (n * 0.005, U)).status == "correct"

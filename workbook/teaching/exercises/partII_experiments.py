@@ -14,8 +14,8 @@ import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
 from ...core.validate import check_finite_array
-from ...partII import (PulseFeedback, analytic_min_time, decimate, feedback_experiments, load_two_mass, min_time,
-                       plan_pulse, verify_profile)
+from ...partII import (MIPProblem, PulseFeedback, analytic_min_time, decimate, feedback_experiments, load_two_mass,
+                       min_time, plan_pulse, verify_profile)
 from ...partII.experiments.testbed import JITTER_POOL, RunDraw, Variation, draw_run, virtual_run
 from .grading import Verdict, exercise, grade_values
 
@@ -98,8 +98,10 @@ def _ex_15_1(answer, params=None) -> Verdict:
 
 @exercise("15.2", _NB15, "predict", points=2, unattempted=_NONE)
 def _ex_15_2(answer) -> Verdict:
-    """The analytic minimum time (s) of Driessen & Sadegh's first example, eq. (M3)."""
-    return grade_values("15.2", answer, analytic_min_time()[0], "s", "stop at full reverse input, then "
+    """The analytic minimum time (s) of Driessen & Sadegh's first example, eq. (M3), with the target at qf = -2.
+
+    Twice as far as the example's (qf = -1), whose minimum time section 5 of notebook 15 derives."""
+    return grade_values("15.2", answer, analytic_min_time(MIPProblem(qf=-2.0))[0], "s", "stop at full reverse input, then "
                         "bang-bang over the whole distance back, eq. (M3) (section 5 of notebook 15)",
                         1e-4, 0.02)
 
