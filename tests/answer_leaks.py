@@ -63,7 +63,8 @@ def output_texts(outputs) -> list[str]:
     texts = []
     for o in outputs or []:
         if o.get("output_type") == "stream":
-            texts.append(o.get("text", ""))
+            t = o.get("text", "")
+            texts.append("".join(t) if isinstance(t, list) else t)
         data = o.get("data", {})
         for mime in ("text/plain", "text/html", "text/markdown", "text/latex"):
             if mime in data:

@@ -144,8 +144,8 @@ def test_partial_submission_gets_exactly_the_right_exercises_points(course, stem
 
 
 @pytest.mark.parametrize("stem", list(NOTEBOOKS))
-def test_release_holds_no_reveal_cell(course, stem):
-    """The notebook's reveal cells (tagged, after their exercises) are not in the source or the release."""
+def test_release_hides_every_reveal_cell(course, stem):
+    """The notebook's reveal cells (tagged, after their exercises): markdown left out, code run under %%capture."""
     from workbook.teaching.course import REVEAL_TAG
     root, _ = course
     a = assignment_name(stem)
@@ -154,8 +154,11 @@ def test_release_holds_no_reveal_cell(course, stem):
     assert reveal, f"{stem} has no reveal cell: pick a notebook of the kit test that has one"
     for version in ("source", "release"):
         nb = nbformat.read(root / version / a / f"{stem}.ipynb", as_version=4)
-        assert not [c for c in nb.cells if REVEAL_TAG in c.metadata.get("tags", [])], version
+        shown = [c for c in nb.cells if REVEAL_TAG in c.metadata.get("tags", [])]
+        assert all(c.cell_type == "code" and c.source.startswith("%%capture\n") for c in shown), version
         assert not {c.source for c in nb.cells} & set(reveal), version
+    ran = nbformat.read(root / "autograded" / "empty" / a / f"{stem}.ipynb", as_version=4)
+    assert all(not c.get("outputs") for c in ran.cells if REVEAL_TAG in c.metadata.get("tags", []))
 
 
 def test_variants_each_student_graded_with_their_own_numbers(tmp_path):

@@ -19,9 +19,10 @@ notebook that poses a registered exercise, an nbgrader *source* notebook
   inside ``### BEGIN HIDDEN TESTS`` / ``### END HIDDEN TESTS``: the release
   shows only a comment (a failing test would stop "Run All"), ``nbgrader
   autograde`` puts the test back from the gradebook;
-* a cell tagged ``reveal`` (a predict-then-verify exercise's reveal cell, which
-  follows the exercise's check cell in the notebooks and shows the answer) is
-  left out: the graded release shows no answer at all;
+* a cell tagged ``reveal`` (a cell after an exercise's check that shows its
+  answer) is hidden: a markdown reveal cell is left out, a code reveal cell
+  still runs (later cells may use what it computes) under ``%%capture``, so it
+  shows nothing: the graded release shows no answer at all;
 * with per-student variants on (``variants = true`` in ``course/course.toml``,
   :func:`load_course_settings`), a locked cell ``variant = use_variant()``
   after the import of ``check`` in every notebook with a varied exercise
@@ -140,6 +141,14 @@ def load_course_settings(path=None) -> dict:
     return {"variants": variants}
 
 
+def _hidden_reveal(cell):
+    """A code cell tagged reveal, run with its output captured (shown nowhere); any other cell unchanged."""
+    if cell.cell_type == "code" and REVEAL_TAG in cell.get("metadata", {}).get("tags", []):
+        cell.source = ("%%capture\n# (a reveal cell: it runs, but the graded version shows nothing of it)\n"
+                       + cell.source)
+    return cell
+
+
 def _variant_cell(nbformat):
     cell = nbformat.v4.new_code_cell("# Your variant: the numbers of the varied exercises below are your own.\n"
                                      "from workbook.teaching.exercises.variants import use_variant\n"
@@ -244,7 +253,8 @@ def source_notebook(nb, exercises, solutions: dict, variants: bool = False):
     """
     import nbformat
     out = copy.deepcopy(nb)
-    out.cells = [c for c in out.cells if REVEAL_TAG not in c.get("metadata", {}).get("tags", [])]
+    out.cells = [_hidden_reveal(c) for c in out.cells
+                 if not (c.cell_type == "markdown" and REVEAL_TAG in c.get("metadata", {}).get("tags", []))]
     if out.nbformat_minor < 5:                    # cell ids (the test cells have one) need 4.5
         out.nbformat_minor = 5
         for k, cell in enumerate(out.cells):
