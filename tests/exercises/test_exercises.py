@@ -262,3 +262,39 @@ def test_a_ruled_out_method_is_named_not_close():
 def test_a_function_with_the_wrong_signature_is_told_so(eid, wrong_arity):
     v = check(eid, wrong_arity, show=False)
     assert v.status == "wrong" and "argument" in v.message and "cannot take them" in v.message
+
+
+#: Design exercises answered with one number: a working design times 1000 is a slip the hint names.
+DESIGN_IDS = ["2.4", "4.3", "6.3", "7.3", "8.4", "9.4", "10.4", "11.5", "13.4"]
+
+
+def test_design_ids_are_every_one_number_design():
+    ones = [eid for eid in IDS if REGISTRY[eid].kind == "design"
+            and isinstance(model_answer(eid), (int, float)) and not isinstance(model_answer(eid), bool)]
+    assert DESIGN_IDS == ones
+
+
+@pytest.mark.parametrize("eid", DESIGN_IDS)
+def test_a_working_design_in_the_wrong_unit_is_named_as_a_slip(eid):
+    v = check(eid, 1000 * model_answer(eid), show=False)
+    assert v.status == "wrong" and "a factor 1000 too large" in v.message, v
+
+
+#: Exercises answered with a count (a whole number, not a design).
+COUNT_IDS = ["2.3", "4.2", "5.1", "5.4", "6.2", "9.2", "9.3", "10.1", "12.4"]
+
+
+def test_count_ids_are_every_count_exercise():
+    counts = [eid for eid in IDS if REGISTRY[eid].kind != "design" and isinstance(model_answer(eid), int)
+              and not isinstance(model_answer(eid), bool)]
+    assert COUNT_IDS == counts
+
+
+@pytest.mark.parametrize("eid", COUNT_IDS)
+def test_a_count_off_by_a_factor_2_or_the_sign_is_named(eid):
+    ref = model_answer(eid)
+    for wrong, what in ((2 * ref, "factor 2 too large"), (-ref, "sign")):
+        v = check(eid, wrong, show=False)
+        if v.status == "close":          # a small count: twice it is within the close band
+            continue
+        assert v.status == "wrong" and what in v.message, (eid, wrong, v)

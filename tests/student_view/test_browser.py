@@ -247,18 +247,19 @@ def _run_notebook(page, notebook):
     page.wait_for_timeout(1000)   # the kernel's info reply (language_info) arrives after idle
     opened = page.evaluate(f"() => ({{dirty: {_PANEL}.context.model.dirty, "
                            f"metadata: {_PANEL}.context.model.toJSON().metadata}})")
-    _assert_opens_unmodified(notebook, opened)
+    _assert_opens_unmodified(page.lab[2].parent / notebook, opened)   # the lab's copy of the notebook
     page.evaluate(f"window.jupyterapp.commands.execute('notebook:run-all-cells', {{widgetId: {_PANEL}.id}})")
 
 
-def _assert_opens_unmodified(notebook: str, opened: dict) -> None:
+def _assert_opens_unmodified(path: Path, opened: dict) -> None:
     """A notebook opens unmodified: the kernel's name and language info are the ones the file holds.
 
     Only the Python patch version may differ from the file's (another machine's 3.11.x): JupyterLab
     then writes the new version into the metadata, and that alone marks the notebook modified.
     """
     import sys
-    stored = json.loads((ROOT / "notebooks" / notebook).read_text(encoding="utf-8"))["metadata"]
+    notebook = path.name
+    stored = json.loads(path.read_text(encoding="utf-8"))["metadata"]
     meta = opened["metadata"]
     assert meta.get("kernelspec") == stored["kernelspec"], (notebook, meta.get("kernelspec"))
     same_python = stored["language_info"]["version"] == ".".join(map(str, sys.version_info[:3]))

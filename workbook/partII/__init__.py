@@ -33,7 +33,7 @@ from .lp.model import DESIGNS, DesignModel, design_model, discretize, predict_st
 from .lp.profile_csv import decimate, read_profile_csv, write_profile_csv
 from .lp.search import MinTimeResult, min_time
 from .lp.sensitivity import AugmentedModel, augmented_model, fc_sensitivity, sensitivity_matrices_paper
-from .lp.solvers import (DEFAULT_SOLVERS, FAST_SOLVERS, MISS_FEASIBLE, MISS_INFEASIBLE, STATUSES, LPResult, LPSpec,
+from .lp.solvers import (DEFAULT_SOLVERS, FAST_SOLVERS, MISS_FEASIBLE, MISS_INFEASIBLE, LP_STATUSES, LPResult, LPSpec,
                          installed_lp_solvers, solve_lp, solve_profile)
 from .lp.verify import Verification, pulse_summary, verify_profile
 
@@ -55,7 +55,7 @@ __all__ = ["TwoMassParameters", "load_two_mass", "perturbed_plant", "rest_target
            "mip_feasible", "mip_min_time", "simulate_coulomb", "DESIGNS", "DesignModel", "design_model",
            "discretize", "predict_states", "decimate", "read_profile_csv", "write_profile_csv", "MinTimeResult",
            "min_time", "AugmentedModel", "augmented_model", "fc_sensitivity", "sensitivity_matrices_paper",
-           "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE", "MISS_INFEASIBLE", "STATUSES", "LPResult", "LPSpec",
+           "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE", "MISS_INFEASIBLE", "LP_STATUSES", "LPResult", "LPSpec",
            "installed_lp_solvers", "solve_lp", "solve_profile", "Verification", "pulse_summary", "verify_profile",
            "PulseFeedback", "PulseLoop", "CorrectedRun", "FeedbackStudy", "corrected_run", "feedback_experiments",
            "plan_pulse", "pulse_displacement", "pulse_stop", "resolution", "StiffnessSweep", "TableSweepRow",

@@ -20,7 +20,7 @@ from workbook.partI import pulses as P
 from workbook.partI import sampling as S
 from workbook.partI.study_settings import load_study_settings
 from workbook.teaching.exercises import check
-from workbook.teaching.exercises.grading import STATUSES
+from workbook.teaching.exercises.grading import VERDICT_STATUSES
 
 MODULES = ["pulses", "sampling", "noise", "detection", "frf", "baselines", "comparison", "baseline_study",
            "study_settings"]
@@ -344,7 +344,7 @@ def test_checkers_grade_reference_close_wrong_and_unattempted():
     assert check("7.3", 150.0, show=False).status == "correct"
     assert check("7.3", 400.0, show=False).status == "wrong"
     for ex in ("6.2", "6.3", "7.1", "7.2", "7.3"):
-        assert check(ex, None, show=False).status in STATUSES
+        assert check(ex, None, show=False).status in VERDICT_STATUSES
     with pytest.raises(ParameterError, match="exercise"):
         check("9.9", 1.0)
 

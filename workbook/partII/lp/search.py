@@ -47,7 +47,7 @@ class LPRecord:
     t_f : float
         Final time ``N T`` (s).
     status : str
-        See :data:`~workbook.partII.STATUSES`.
+        See :data:`~workbook.partII.LP_STATUSES`.
     solver : str
         Solver that decided (or the last one tried).
     solve_time : float

@@ -25,12 +25,12 @@ from .lpsize import SPARSE_BLOCK, LPSize, problem_size
 from .model import DESIGNS, DesignModel, build_design_model, continuous_model, predict_states
 from ..params import TwoMassParameters
 
-__all__ = ["silence_highs_banner", "STATUSES", "SOLVER_NAMES", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE",
+__all__ = ["silence_highs_banner", "LP_STATUSES", "SOLVER_NAMES", "DEFAULT_SOLVERS", "FAST_SOLVERS", "MISS_FEASIBLE",
            "MISS_INFEASIBLE", "MAX_NONZEROS", "FORMS", "LPSpec", "LPResult", "installed_lp_solvers", "solve_lp",
            "solve_profile"]
 
 #: Solver outcomes reported in :attr:`LPResult.status`.
-STATUSES = ("optimal", "infeasible", "time_limit", "error", "unknown")
+LP_STATUSES = ("optimal", "infeasible", "time_limit", "error", "unknown")
 #: The solvers an :class:`LPSpec` may name (see :func:`solve_profile`).
 SOLVER_NAMES = ("CLARABEL", "HIGHS-ipm", "HIGHS", "SCS")
 #: The LP forms: the sparse form (states as variables) and the paper's lifted form (4)-(7).
@@ -257,7 +257,7 @@ class LPResult:
     Attributes
     ----------
     status : str
-        One of :data:`STATUSES`: ``optimal`` (a feasible profile was found),
+        One of :data:`LP_STATUSES`: ``optimal`` (a feasible profile was found),
         ``infeasible`` (proved: the minimal final-state miss is above
         :data:`MISS_INFEASIBLE`, or the other constraints alone are
         infeasible), ``time_limit`` (undecided: never read as infeasible),

@@ -28,11 +28,11 @@ import numpy as np
 
 from ...core.errors import ParameterError
 
-__all__ = ["STATUSES", "SLIPS", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "find_slip",
+__all__ = ["VERDICT_STATUSES", "SLIPS", "DESIGN_SLIPS", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "find_slip",
            "grade_number", "grade_bool", "grade_int", "grade_values", "check_signature"]
 
 #: The four outcomes of a check.
-STATUSES = ("correct", "close", "wrong", "not attempted")
+VERDICT_STATUSES = ("correct", "close", "wrong", "not attempted")
 _COLORS = {"correct": "#2e7d32", "close": "#b26a00", "wrong": "#c62828", "not attempted": "#616161"}
 
 
@@ -45,7 +45,7 @@ class Verdict:
     exercise : str
         Exercise id, e.g. ``"3.1"``.
     status : str
-        One of :data:`STATUSES`.
+        One of :data:`VERDICT_STATUSES`.
     message : str
         What was found (for *close*: how close; for *wrong*: a hint).
     """
@@ -55,8 +55,8 @@ class Verdict:
     message: str
 
     def __post_init__(self):
-        if self.status not in STATUSES:
-            raise ParameterError(f"status must be one of {STATUSES}, got {self.status!r}")
+        if self.status not in VERDICT_STATUSES:
+            raise ParameterError(f"status must be one of {VERDICT_STATUSES}, got {self.status!r}")
 
     def __bool__(self) -> bool:
         return self.status == "correct"
@@ -136,11 +136,37 @@ def exercise(id: str, notebook: str, kind: str, variable: str | None = None, poi
     def deco(checker):
         if id in EXERCISES:
             raise ParameterError(f"exercise {id!r} registered twice")
-        registered = checker if unattempted is None else _unless_none(checker, id, unattempted)
+        graded = _with_design_slips(checker, id) if kind == "design" else checker
+        registered = graded if unattempted is None else _unless_none(graded, id, unattempted)
         name = variable if variable is not None else "answer_" + id.replace(".", "_")
         EXERCISES[id] = Exercise(id, notebook, kind, registered, name, int(points))
         return registered
     return deco
+
+
+def _with_design_slips(checker, exercise_id: str):
+    """``checker`` of a design exercise that, for a one-number design that does not work, names the usual slip.
+
+    A design has many right answers, so a slip is not a fixed wrong value: the wrapper asks the checker
+    again with the answer divided by each factor of :data:`DESIGN_SLIPS` and, if one of those works,
+    says which slip it was (the unit the answer is wanted in is the checker's hint).
+    """
+    @functools.wraps(checker)
+    def graded(answer, *args, **kwargs):
+        verdict = checker(answer, *args, **kwargs)
+        value = parse_number(answer) if _is_number(answer) else None
+        if verdict.status != "wrong" or value is None or verdict.message.startswith("a factor"):
+            return verdict
+        for factor, what in DESIGN_SLIPS:
+            try:
+                works = checker(value / factor, *args, **kwargs).status == "correct"
+            except Exception:          # the checker of a design may refuse an unphysical value
+                works = False
+            if works:
+                return Verdict(exercise_id, "wrong", f"{what} (without it, your design would work). "
+                                                     f"{verdict.message}")
+        return verdict
+    return graded
 
 
 def _unless_none(checker, exercise_id: str, message: str):
@@ -216,6 +242,8 @@ SLIPS = (
     (180 / math.pi, "a factor 180/π too large: degrees where radians are asked?"),
     (math.pi / 180, "a factor π/180 too small: radians where degrees are asked?"),
 )
+#: The slips a design answer (one number) is tested for when it does not work: ``(factor, what it says)``.
+DESIGN_SLIPS = tuple((f, w) for f, w in SLIPS if f in (-1.0, 1e3, 1e-3, 1e6, 1e-6, 2 * math.pi, 1 / (2 * math.pi)))
 
 
 def find_slip(value, reference, rel: float = 0.01, named=None) -> str | None:
@@ -441,6 +469,7 @@ def grade_int(exercise_id: str, answer, reference: int, hint: str, close: int = 
     Returns
     -------
     Verdict
+        A count off by the sign or a factor 2 (and not within ``close``) gets a hint naming that slip.
     """
     if answer is None:
         return Verdict(exercise_id, "not attempted", "set the answer (a whole number) and run the cell again")
@@ -450,6 +479,11 @@ def grade_int(exercise_id: str, answer, reference: int, hint: str, close: int = 
     d = abs(int(v) - int(reference))
     if d == 0:
         return Verdict(exercise_id, "correct", str(int(v)))
+    slips = {-int(reference): "the sign is wrong", 2 * int(reference): "a factor 2 too large (counted twice?)"}
+    if int(reference) % 2 == 0:
+        slips[int(reference) // 2] = "a factor 2 too small (counted half?)"
+    if d > close and int(v) in slips:
+        return Verdict(exercise_id, "wrong", f"{slips[int(v)]}. {hint}")
     if d <= close:
         return Verdict(exercise_id, "close", f"off by {d}; {hint}")
     return Verdict(exercise_id, "wrong", hint)

@@ -64,8 +64,6 @@ def _ex_6_3(answer) -> Verdict:
     s = 2e-6
     rate = predicted_detector_rate(s, math.sqrt(2) * s / ex.dt, ex.v_deadband, ex.dt, hysteresis=h) / ex.dt
     if h > 1.2 * ex.x_deadband:
-        if 1e-6 * h <= ex.x_deadband:
-            return Verdict("6.3", "wrong", "a factor 10^6 too large: h in µm? Give h in m. " + hint)
         return Verdict("6.3", "wrong", "the band must not exceed the position dead band. " + hint)
     if rate <= 1.0 and h <= ex.x_deadband:
         return Verdict("6.3", "correct", f"{rate:.3g} false detections per second")
