@@ -56,15 +56,6 @@ _SCHEMA = 3
 REVEAL_TAG = "reveal"
 
 
-def _read_toml(path: Path, what: str) -> dict:
-    """The table of the TOML file ``path``; a ``ParameterError`` naming ``what`` if it cannot be read."""
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise ParameterError(f"{what} {path} cannot be read: {exc}") from None
-
-
 @dataclass(frozen=True)
 class Solution:
     """The course kit's model solution of one exercise.
@@ -100,7 +91,11 @@ def load_solutions(path=None) -> dict:
     """
     from .exercises import load_checkers
     path = Path(path) if path is not None else COURSE_DIR / "solutions.toml"
-    table = _read_toml(path, "the model solutions")
+    try:
+        with open(path, "rb") as f:
+            table = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"the model solutions {path} cannot be read: {exc}") from None
     registered = set(load_checkers())
     if set(table) != registered:
         raise ParameterError(f"{path}: solutions without an exercise {sorted(set(table) - registered)}, "
@@ -132,7 +127,11 @@ def load_course_settings(path=None) -> dict:
     path = Path(path) if path is not None else COURSE_DIR / "course.toml"
     if not path.exists():
         return {"variants": False}
-    table = _read_toml(path, "the course settings")
+    try:
+        with open(path, "rb") as f:
+            table = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"the course settings {path} cannot be read: {exc}") from None
     unknown = sorted(set(table) - {"variants"})
     if unknown:
         raise ParameterError(f"{path}: unknown settings {unknown}; the one setting is variants = true or false")

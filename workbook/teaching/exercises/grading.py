@@ -28,7 +28,7 @@ import numpy as np
 
 from ...core.errors import ParameterError
 
-__all__ = ["VERDICT_STATUSES", "SLIPS", "DESIGN_SLIPS", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "call_number", "find_slip",
+__all__ = ["VERDICT_STATUSES", "SLIPS", "DESIGN_SLIPS", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "find_slip",
            "grade_number", "grade_bool", "grade_int", "grade_values", "check_signature"]
 
 #: The four outcomes of a check.
@@ -326,26 +326,6 @@ def check_signature(exercise_id: str, answer, arity: int, what: str) -> Verdict 
     except ValueError:                                # no signature to read (a builtin): let the call decide
         return None
     return None
-
-
-def call_number(f, *args):
-    """``f(*args)`` of a student's function as a float, or ``None`` if it raises or gives no finite number.
-
-    Parameters
-    ----------
-    f : callable
-        The student's function.
-    *args
-        Its arguments.
-
-    Returns
-    -------
-    float or None
-    """
-    try:
-        return parse_number(f(*args))
-    except Exception:  # a student's function may raise anything; that is a wrong answer, not a crash
-        return None
 
 
 def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: str,

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from ...core.errors import ParameterError
-from .grading import EXERCISES, call_number
+from .grading import EXERCISES, parse_number
 
 __all__ = ["HiddenTestFailure", "hidden_test"]
 
@@ -73,7 +73,10 @@ def hidden_test(exercise_id: str, answer, model: str | None = None, cases=(), re
         return
     reference = _model_function(exercise_id, model)
     for args in cases:
-        got = call_number(answer, *args)
+        try:
+            got = parse_number(answer(*args))
+        except Exception:                          # a student's function may raise anything
+            got = None
         want = float(reference(*args))
         if got is None or not math.isclose(got, want, rel_tol=rel, abs_tol=1e-12):
             raise HiddenTestFailure(f"exercise {exercise_id}: the function differs from the model solution "

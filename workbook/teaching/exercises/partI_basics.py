@@ -21,8 +21,7 @@ from ...core.errors import ParameterError
 from ...core.sampled import simulate_sampled
 from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, beta_interval, design_plants,
                       simulate_ideal, stop_ratios)
-from .grading import (Verdict, call_number, check_signature, exercise, grade_bool, grade_int, grade_number,
-                      parse_number)
+from .grading import Verdict, check_signature, exercise, grade_bool, grade_int, grade_number, parse_number
 from .variants import parameters
 
 __all__: list[str] = []
@@ -37,6 +36,14 @@ def _not_attempted(eid: str, what: str) -> Verdict:
     return Verdict(eid, "not attempted", f"set the answer ({what}) and run the cell again")
 
 
+def _call(f, *args):
+    """``f(*args)`` as a float, or None if it fails or is not a finite number."""
+    try:
+        return parse_number(f(*args))
+    except Exception:  # a student's function may raise anything; that is a wrong answer, not a crash
+        return None
+
+
 def _grade_function(eid: str, answer, cases, reference, hint: str, what: str, rel: float = 1e-6) -> Verdict:
     """Compare a student's function ``what`` (e.g. ``"f(v, alpha)"``) with ``reference`` on every tuple of ``cases``."""
     if answer is None:
@@ -46,7 +53,7 @@ def _grade_function(eid: str, answer, cases, reference, hint: str, what: str, re
     wrong_signature = check_signature(eid, answer, len(cases[0]), what)
     if wrong_signature is not None:
         return wrong_signature
-    bad = [c for c in cases if (v := call_number(answer, *c)) is None
+    bad = [c for c in cases if (v := _call(answer, *c)) is None
            or not math.isclose(v, reference(*c), rel_tol=rel, abs_tol=1e-12)]
     if not bad:
         return Verdict(eid, "correct", f"agrees with the simulation in all {len(cases)} cases")
@@ -174,7 +181,7 @@ def _ex_3_2(answer) -> Verdict:
     if wrong_signature is not None:
         return wrong_signature
     for r in (2.2, 3.0, 5.0, 9.0):
-        a_max = call_number(answer, r)
+        a_max = _call(answer, r)
         if a_max is None or not 0.5 < a_max < 1:
             return Verdict("3.2", "wrong", hint)
         for a in (a_max - 2e-3, a_max + 2e-3):
