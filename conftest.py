@@ -17,6 +17,9 @@ matplotlib.use("Agg")     # this process only: the notebooks' kernels keep the i
 sys.path.insert(0, str(Path(__file__).resolve().parent / "tests"))
 from answer_leaks import answer_variable, exercise_of, find_leaks, markdown_text, output_texts  # noqa: E402
 from notebook_checks import EXPECTED_CLIPS, check_cell  # noqa: E402
+import figure_legibility  # noqa: E402
+
+_LEGIBILITY = {}   # this process's scratch folder and log (figure_legibility.install), and the read offset
 
 
 def _children(pid: int) -> list[tuple[int, str]]:
@@ -46,6 +49,7 @@ def _children(pid: int) -> list[tuple[int, str]]:
 #: tests/ match the package: unit/<layer>, exercises, student_view (what a student sees: nbval checks,
 #: the claims of the notebooks, JupyterLab in a browser, the offline book), deploy, meta.
 _GROUPS = (("notebooks/", "notebooks under nbval"), ("tests/student_view/test_browser", "browser (JupyterLab, Chromium)"),
+           ("tests/student_view/test_explorer_latency", "explorer latency (JupyterLab, Chromium)"),
            ("tests/unit/teaching/test_book", "book (offline site)"), ("tests/deploy/test_nbgrader", "nbgrader course kit"),
            ("tests/deploy/test_hub", "JupyterHub, 3 users"), ("tests/deploy/test_wheel", "wheel install"),
            ("tests/meta/test_blas_kernels", "other BLAS kernels and thread counts"),
@@ -57,9 +61,23 @@ _GROUP_TIMES: dict = {}
 #: (the exercise checkers too: they run model solutions) and the tests marked ``slow`` in their files (each
 #: starts a kernel, a server or a subprocess, or takes > 3 s).
 _MARKS = (("notebooks/", "notebooks"), ("tests/student_view/test_browser", "browser"),
+          ("tests/student_view/test_explorer_latency", "browser"),
           ("tests/student_view/test_book_offline", "browser"), ("tests/deploy/", "deploy"),
           ("tests/unit/teaching/test_book", "deploy"), ("tests/meta/test_blas_kernels", "kernels"),
           ("tests/exercises/", "exercises"))
+
+
+def pytest_configure(config):
+    """Kernels started by this process check every figure they show (tests/figure_legibility.py)."""
+    import tempfile
+    scratch = Path(tempfile.mkdtemp(prefix="workbook-legibility-"))
+    _LEGIBILITY.update(scratch=scratch, log=figure_legibility.install(scratch), offset=0)
+
+
+def pytest_unconfigure(config):
+    import shutil
+    if "scratch" in _LEGIBILITY:
+        shutil.rmtree(_LEGIBILITY["scratch"], ignore_errors=True)
 
 
 def pytest_collection_modifyitems(config, items):
@@ -114,7 +132,8 @@ def pytest_sessionfinish(session, exitstatus):
 # test counts them), no figure may show as text, no traceback on stderr. After a notebook's
 # last cell its number of 3-D clips must be notebook_checks.EXPECTED_CLIPS's. At each exercise's
 # answer cell, nothing shown so far (outputs of the cells above, markdown above) may hold the answer
-# (tests/answer_leaks.py).
+# (tests/answer_leaks.py). Every figure a cell shows must be legible as JupyterLab shows it
+# (tests/figure_legibility.py: checked in the kernel by workbook.viz.figures.legibility).
 
 
 def _check_no_answer_above(item, notebook) -> None:
@@ -144,10 +163,12 @@ def pytest_runtest_call(item):
         return result
     rep = check_cell(item.cell.source, outputs)
     notebook = item.parent
+    illegible, _, _LEGIBILITY["offset"] = figure_legibility.new_problems(_LEGIBILITY["log"], _LEGIBILITY["offset"])
     _check_no_answer_above(item, notebook)
     notebook.workbook_texts = getattr(notebook, "workbook_texts", []) + output_texts(outputs)
     notebook.workbook_clips = getattr(notebook, "workbook_clips", 0) + rep["clips"]
     assert not rep["problems"], f"cell {item.cell_num}: " + "; ".join(rep["problems"])
+    assert not illegible, f"cell {item.cell_num} shows a figure that is hard to read: " + "; ".join(illegible)
     code_cells = sum(c.cell_type == "code" for c in notebook.nb.cells)
     if item.cell_num == code_cells - 1:
         stem = Path(str(notebook.fspath)).stem

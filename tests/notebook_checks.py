@@ -29,10 +29,10 @@ ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
 #: Minimum number of PNG images each notebook must show after "Run All"
-#: (cell outputs plus images inside widgets: explorers, ``interact``).
+#: (cell outputs plus images inside widgets: the explorers).
 EXPECTED_IMAGES = {
     "00_start_here": 0,
-    "01_free_motion_phase_plane": 2,        # Fig. 1, the interact plot
+    "01_free_motion_phase_plane": 2,        # Fig. 1, explorer image
     "02_position_zero_crossing_alpha": 3,   # Figs. 2, 4, 3
     "03_velocity_zero_crossing_beta": 5,    # Fig. 5, regimes, threshold effect, ideal vs sampled, region
     "04_numerical_example": 1,              # Fig. 6
@@ -54,7 +54,9 @@ EXPECTED_IMAGES = {
 EXPECTED_CLIPS = {"05_linear_axis_case_study": 1, "12_explorer_partI": 2, "13_explorer_partII": 1}
 
 #: A code line that draws: a figure function of ``workbook.viz``, pyplot, an
-#: explorer's figure, an explorer or ``interact`` widget.
+#: explorer's figure, an explorer (a last line ``explorer``, ``explorer2``, ...: the
+#: explorers of notebooks 01, 12 and 13) or an ``interact`` widget (no notebook uses one:
+#: its output widget is cleared and drawn again while "Run All" goes on).
 _DRAWS = re.compile(r"\bplt\.\w+\(|\bfig\d+\w*\(|\bplot_\w+\(|\bthreshold_effect\(|\bdesign_region\("
                     r"|\.figure\s*;?\s*$|\binteract\(|^\s*explorer\w*\s*$|\bax\.\w+\(")
 _AS_TEXT = ("<Figure size", "<matplotlib.")

@@ -1,11 +1,13 @@
 """The static book works with no network: a headless Chromium that may reach only 127.0.0.1 and file://.
 
-A book of three notebooks (01: equations and a figure; 12: the explorer's
-figure, a widget and 3-D clips) is built, served on 127.0.0.1 and opened in
+A book of two notebooks (01: equations, a figure and the free-motion
+explorer; 12: the Part I explorer, its figure and 3-D clips) is built, served on 127.0.0.1 and opened in
 Chromium (Debian's, driven by Playwright) with every other request aborted. On
 every page the equations must be typeset by MathJax (its output elements
 present, no ``$$`` left in the text), every image must load and carry an alt
 text, every clip must draw its scene, and no request may fail or be aborted.
+Each explorer shows, in place of its widget, its initial figure (the same
+pixels as a new explorer's image) with a note that its sliders need a kernel.
 Without Chromium the test is skipped with a hint, except on CI, where it fails.
 """
 import functools
@@ -86,6 +88,7 @@ def test_pages_work_offline(site, browser):
             assert len(imgs) == pg.images >= 1
             for loaded, alt in imgs:
                 assert loaded and alt and alt.strip() != "Figure", (pg.href, alt)
+            _check_explorer_images(page, pg.href)
             if pg.href.startswith("12_"):
                 assert "wb-widget-note" in html and "VBox(children" not in html   # widget: a note, not a repr
                 frames = page.locator("iframe")
@@ -98,6 +101,37 @@ def test_pages_work_offline(site, browser):
             assert not errors, f"{pg.href}: page errors {errors[:3]}"
         finally:
             ctx.close()
+
+
+def _initial_explorer(href: str):
+    """A new explorer of the page's notebook, built here (its image is what the page must show)."""
+    from workbook.viz import FreeMotionExplorer, PartIExplorer
+    return (FreeMotionExplorer if href.startswith("01_") else PartIExplorer)()
+
+
+def _check_explorer_images(page, href) -> None:
+    """The explorer's widget shows as its initial figure (loaded, at its width), then the kernel note."""
+    import base64
+    import io
+
+    import numpy as np
+    from PIL import Image
+    shown = page.evaluate("""() => Array.from(document.querySelectorAll('.wb-widget-note')).map(n => {
+        const img = n.closest('.jp-OutputArea').querySelectorAll('img');
+        const i = img[img.length - 1];
+        return {note: n.innerText, loaded: !!i && i.complete && i.naturalWidth > 0,
+                width: i ? i.getAttribute('width') : null, alt: i ? i.alt : '', src: i ? i.src : ''};
+    })""")
+    assert len(shown) == 1, f"{href}: {len(shown)} widget notes, expected one (one explorer)"
+    im = shown[0]
+    assert "sliders need a running Jupyter kernel" in im["note"], im["note"]
+    assert im["loaded"] and "initial state" in im["alt"], (href, im["alt"])
+    explorer = _initial_explorer(href)
+    assert f"{im['width']}px" == explorer.image.layout.width
+    assert im["src"].startswith("data:image/png;base64,")
+    page_pixels = np.asarray(Image.open(io.BytesIO(base64.b64decode(im["src"].split(",", 1)[1]))).convert("RGB"))
+    new_pixels = np.asarray(Image.open(io.BytesIO(explorer.image.value)).convert("RGB"))
+    assert np.array_equal(page_pixels, new_pixels), f"{href}: the page's explorer image is not its initial figure"
 
 
 def test_index_works_offline(site, browser):

@@ -10,7 +10,10 @@ kernel is idle, the page is checked for what a student sees:
   draws (widget images included), no broken widget;
 * at least as many rendered images as the notebook draws
   (:func:`notebook_checks.expected_images`: PNG outputs and the images
-  of the explorers and of ``interact``);
+  of the explorers);
+* every image inside a widget (the explorers' figures) loaded as soon as
+  "Run All" has ended, at the size of its explorer's figure and drawn: not
+  white, not axes without their curves (:func:`_undrawn`);
 * every 3-D clip (:data:`notebook_checks.EXPECTED_CLIPS`) loaded, its
   WebGL canvas drawn and not blank;
 * every slider readout fits its box (no "20.00 – 35." cut off).
@@ -30,6 +33,7 @@ notebook's kernel is shut down after its test. Set
 come from ``docs/img``). The whole file takes about five minutes here
 (282 s alone on an idle machine, 2026-12-15).
 """
+import functools
 import io
 import json
 import os
@@ -362,6 +366,83 @@ def _blank(png: bytes) -> str | None:
     return None if dark > 200 else f"only {dark} dark pixels"
 
 
+#: A widget image is a drawn figure if at least this share of its pixels is coloured (largest minus
+#: smallest channel > 60 of 255). Calibrated on the explorers' PNGs: a drawn figure has 1.07 %
+#: (Part II explorer) to 4.1 % (Part I) as first shown, 0.40 % at the least (free-motion explorer
+#: moved to D in [99.5, 100] 1/s from (-0.01 m, 0.5 m/s): its lines squeezed together); its axes,
+#: ticks, labels and grid without the curves 0 to 0.05 %, as the half-drawn ``interact`` plot that
+#: notebook 01 used to show (0.00 %); a white image 0.
+MIN_COLOURED = 0.002
+
+# The images inside widget views in the notebook's outputs: loaded?, natural size, the explorer
+# around them (its CSS class) and their bytes (base64), fetched from their blob: or data: URL.
+_WIDGET_IMAGES_JS = f"""async () => {{
+  const imgs = new Set({_PANEL}.node.querySelectorAll(
+    '.jp-OutputArea-output .jupyter-widgets img, .jp-OutputArea-output img.widget-image'));
+  const out = [];
+  for (const i of imgs) {{
+    const box = i.closest('[class*="workbook-explorer-"]');
+    const kind = box ? Array.from(box.classList).find(c => c.startsWith('workbook-explorer-')) : null;
+    let data = null;
+    if (i.complete && i.naturalWidth > 0) {{
+      const bytes = new Uint8Array(await (await fetch(i.src)).arrayBuffer());
+      let text = '';
+      for (let k = 0; k < bytes.length; k += 0x8000) text += String.fromCharCode(...bytes.subarray(k, k + 0x8000));
+      data = btoa(text);
+    }}
+    out.push({{loaded: i.complete && i.naturalWidth > 0, width: i.naturalWidth, height: i.naturalHeight,
+              kind, data}});
+  }}
+  return out;
+}}"""
+
+
+@functools.lru_cache(maxsize=None)
+def _explorer_figure_size(kind: str) -> tuple[int, int]:
+    """Width and height (px) of the figure of the explorer with CSS class ``kind``, built here."""
+    import workbook.viz as viz
+    explorer = {"workbook-explorer-free-motion": viz.FreeMotionExplorer,
+                "workbook-explorer-partI": viz.PartIExplorer,
+                "workbook-explorer-partII": viz.PartIIExplorer}[kind]()
+    return tuple(explorer.figure.canvas.get_width_height())
+
+
+def _colour_stats(png: bytes) -> tuple[int, float]:
+    """Number of distinct colours of an image and the share of its pixels that are coloured."""
+    import numpy as np
+    from PIL import Image
+    rgb = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    colours = len(np.unique(rgb.reshape(-1, 3), axis=0))
+    return colours, float(((rgb.max(axis=2) - rgb.min(axis=2)) > 60).mean())
+
+
+def _undrawn(png: bytes) -> str | None:
+    """Why a widget image is not a drawn figure (blank, or axes without curves), or None."""
+    colours, coloured = _colour_stats(png)
+    if colours <= 50:
+        return f"only {colours} colours"
+    return None if coloured >= MIN_COLOURED else \
+        f"{coloured:.3%} of its pixels coloured (< {MIN_COLOURED:.1%}: no curves drawn)"
+
+
+def _check_widget_images(page, name) -> list[dict]:
+    """Every image inside a widget is loaded, has its explorer's figure size and is drawn; the images."""
+    import base64
+    shown = page.evaluate(_WIDGET_IMAGES_JS)
+    for k, im in enumerate(shown):
+        where = f"{name}: widget image {k} ({im['kind'] or 'not in an explorer'})"
+        assert im["loaded"], f"{where} is not loaded"
+        if im["kind"]:
+            want = _explorer_figure_size(im["kind"])
+            assert (im["width"], im["height"]) == want, f"{where}: {im['width']} x {im['height']} px, figure {want}"
+        png = base64.b64decode(im["data"])
+        colours, coloured = _colour_stats(png)
+        print(f"\n{where}: {im['width']} x {im['height']} px, {colours} colours, {coloured:.2%} coloured")
+        why = _undrawn(png)
+        assert why is None, f"{where} is not a drawn figure: {why}"
+    return shown
+
+
 def _check_clips(page, name, n_expected) -> list[dict]:
     """Every clip's iframe loaded its viewer and draws a non-blank scene; return what each shows."""
     if n_expected:   # large srcdoc pages are attached a little after the cell has run
@@ -491,8 +572,10 @@ def test_notebook_runs_in_jupyterlab(page, path):
         except Exception:
             pass   # reported just below, with the count
         n = _images(page)
+        widget_images = _check_widget_images(page, name)     # the first images, right after Run All
         cells = _check_cells(page, name)
-        print(f"\n{name}: {n} images rendered in JupyterLab, {time.perf_counter() - t0:.1f} s")
+        print(f"\n{name}: {n} images rendered in JupyterLab ({len(widget_images)} in widgets, each drawn), "
+              f"{time.perf_counter() - t0:.1f} s")
         assert n >= want, f"{name}: {n} images rendered, expected at least {want}"
         assert cells["clips"] == EXPECTED_CLIPS.get(name, 0), f"{name}: {cells['clips']} clips shown"
         if name.startswith("01_"):

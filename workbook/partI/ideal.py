@@ -11,7 +11,23 @@ from ..core.result import TimeResponse
 from ..core.validate import check_int, check_positive, check_range
 from .plant import DampedMass
 
-__all__ = ["ImpulseLaw", "Impulse", "HybridResult", "simulate_ideal", "stop_ratios"]
+__all__ = ["ImpulseLaw", "Impulse", "HybridResult", "TERMINATIONS", "simulate_ideal", "stop_ratios"]
+
+#: Every termination reason of the impulse law's simulations (:func:`simulate_ideal`, the sampled
+#: :class:`~workbook.partI.SampledImpulseController`, :func:`workbook.core.sampled.simulate_sampled`),
+#: explained in plain words: the one source for what a word shown to a student means.
+TERMINATIONS = {
+    "t_final": "the simulated time ran out with the law still active: it had not settled, stalled or reached "
+               "its impulse limit (the sampled law never stops impulsing early: inside the dead band it only "
+               "skips the kick)",
+    "settled": "the mass stopped inside the position dead band: the target is reached and the law stops "
+               "impulsing",
+    "stalled": "the last kick (ii) was too small to lift |ẋ| above the stop threshold, so the stop detector "
+               "cannot re-arm and the law stops impulsing: the mass coasts to rest wherever that kick "
+               "leaves it, possibly outside the dead band",
+    "max_impulses": "the impulse limit (max_impulses) was reached, a guard against endless impulsing: the "
+                    "law stops impulsing",
+}
 
 
 @dataclass(frozen=True)
@@ -142,7 +158,7 @@ class HybridResult(TimeResponse):
     termination : str
         Why impulsing ended: ``"t_final"``, ``"settled"`` (a stop inside the
         position dead band), ``"stalled"`` (a kick too small to re-arm the
-        stop detector) or ``"max_impulses"``.
+        stop detector) or ``"max_impulses"``; explained in :data:`TERMINATIONS`.
     """
 
     plant: DampedMass

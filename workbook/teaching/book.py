@@ -18,8 +18,8 @@ cell and the error, the index marks it, and :func:`build_book` raises
 
 The kernels run with ``WORKBOOK_ANIMATION_MODE=static`` (no meshcat server,
 clips embedded) and the inline matplotlib backend. Widget sliders need a live
-kernel: the page shows a note in their place, and every explorer notebook also
-shows its figure as a plain image.
+kernel: in place of a widget the page shows the images it showed when its cell
+had run (an explorer's initial figure) and a one-line note saying so.
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ from pathlib import Path
 
 from ..core.errors import ParameterError, WorkbookError
 from ..core.files import atomic_write
-from .book_html import KERNEL_SETUP, html_exporter, install_mathjax, prepare_notebook
+from .book_html import KERNEL_SETUP, html_exporter, install_mathjax, prepare_notebook, record_widget_images
 
 __all__ = ["NOTEBOOK_DIR", "Page", "NotebookFailure", "NotebookTimeout", "BookBuildError", "notebook_title",
            "list_notebooks", "execute_notebooks", "build_book"]
@@ -253,9 +253,12 @@ async def _run(nb, path: Path, cell_timeout: int, notebook_timeout: float, at: l
     with tempfile.TemporaryDirectory(prefix="workbook-book-") as sockets:
         config = Config({"KernelManager": {"transport": "ipc", "ip": str(Path(sockets) / "kernel")}})
         # "immediate": a kernel stopped in a busy cell (a time limit) is killed, not left to print a traceback.
+        # Each widget view keeps the images it shows once its cell has run (an explorer's initial figure).
         client = NotebookClient(nb, timeout=cell_timeout, kernel_name="python3", config=config,
                                 resources={"metadata": {"path": str(path.parent)}}, shutdown_kernel="immediate",
-                                on_cell_execute=lambda cell, cell_index: at.__setitem__(0, cell_index))
+                                on_cell_execute=lambda cell, cell_index: at.__setitem__(0, cell_index),
+                                on_cell_executed=lambda cell, **_: record_widget_images(
+                                    cell, client.widget_state, client.widget_buffers))
         run = asyncio.ensure_future(client.async_execute())
         try:
             done, _ = await asyncio.wait({run}, timeout=notebook_timeout)

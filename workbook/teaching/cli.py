@@ -2,7 +2,7 @@
 
 Commands
 --------
-figures     export every registered figure (``--out DIR --format png,pdf,svg``)
+figures     export every registered figure (``--out DIR --format png,pdf,svg``; ``--thumbnails DIR``)
 animations  export every meshcat clip as a self-contained ``.html`` file
 lp          minimum-time LP profile (Part II) to CSV for a real-time loop
 book        execute every notebook and build a static HTML site
@@ -77,11 +77,15 @@ def _out_dir(path: str) -> Path:
 def _cmd_figures(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
-    from ..viz.figures.export import check_export, export, figure_table
+    from ..viz.figures.export import check_export, export, export_thumbnails, figure_table
     formats, keys, style, dpi = check_export(_names(args.format, "--format") or ["png"],
                                              _names(args.only, "--only"), args.style, args.dpi)
     if args.list:
         print(figure_table(fmt=formats[0]))
+        return 0
+    if args.thumbnails:
+        paths = export_thumbnails(_out_dir(args.thumbnails), keys=keys)
+        print(f"wrote {len(paths)} thumbnails to {args.thumbnails}")
         return 0
     out = _out_dir(args.out or "figures")
     paths = export(out, formats=formats, keys=keys, style=style, dpi=dpi)
@@ -250,6 +254,8 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--dpi", type=_positive_float, default=None, help="PNG resolution (default: the style's)")
     f.add_argument("--list", action="store_true",
                    help="print the Markdown table paper figure -> file -> notebook and exit")
+    f.add_argument("--thumbnails", default="", metavar="DIR",
+                   help="write a 320 px PNG of each figure (the README's table: docs/img/figures) and exit")
     f.set_defaults(func=_cmd_figures)
     a = sub.add_parser("animations", help="export every meshcat clip as a self-contained .html file")
     a.add_argument("--out", required=True, help="output folder")

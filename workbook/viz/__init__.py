@@ -14,6 +14,7 @@ The names below are the layer's face; each object has its one home module.
 """
 from .scenes.clip_registry import CLIPS, export_clips
 from .scenes.clips import MODES, Clip, display_mode, show
+from .explorers.explorer_free_motion import FreeMotionExplorer
 from .explorers.explorer_partI import PartIExplorer
 from .explorers.explorer_partII import PartIIExplorer
 from .scenes.meshcat_server import ENV_VAR, MeshcatServer, get_server, server_processes, shutdown_server
@@ -23,7 +24,7 @@ from .scenes.scene_partI import partI_clip, partI_scene
 from .scenes.scene_partII import partII_clip, partII_scene
 from .figures.style import COLORS, STYLE, new_figure
 
-__all__ = ["CLIPS", "export_clips", "Clip", "display_mode", "show", "PartIExplorer", "PartIIExplorer",
-           "MODES", "ENV_VAR", "MeshcatServer", "get_server", "server_processes", "shutdown_server", "ResponsePlot", "plot_response",
+__all__ = ["CLIPS", "export_clips", "Clip", "display_mode", "show", "FreeMotionExplorer", "PartIExplorer",
+           "PartIIExplorer", "MODES", "ENV_VAR", "MeshcatServer", "get_server", "server_processes", "shutdown_server", "ResponsePlot", "plot_response",
            "linear_axis_clip", "linear_axis_scene", "partI_clip", "partI_scene", "partII_clip",
            "partII_scene", "COLORS", "STYLE", "new_figure"]

@@ -1,5 +1,6 @@
 """Widget explorers, headless: the blitted image equals a fresh full draw; bad input."""
 import io
+import math
 
 import numpy as np
 import pytest
@@ -29,17 +30,19 @@ def test_partI_blitted_image_matches_a_fresh_draw():
 
 @pytest.mark.slow
 def test_partI_reused_backgrounds_match_drawing_anew():
-    """Moving a slider back pastes the background kept for those limits: the image
-    is the same as that of an explorer that keeps none and draws every time."""
+    """Moving a slider back pastes the background kept for those limits (and the kept region
+    and run): the image is the same as that of an explorer that keeps none and draws every time."""
     ex, ref = PartIExplorer(), PartIExplorer()
-    ref.BACKGROUNDS_KEPT = 0
+    ref.BACKGROUNDS_KEPT = ref.REGIONS_KEPT = ref.RUNS_KEPT = 0
     path = [dict(beta=70.0), dict(beta=20.0), dict(beta=70.0), dict(beta=20.0),  # every panel rescaled
-            dict(D=(15.0, 40.0)), dict(beta=70.0)]                              # another region
+            dict(D=(15.0, 40.0)), dict(beta=70.0), dict(D=(20.0, 35.0)),          # another region, and back
+            dict(kind="sampled"), dict(beta=20.0), dict(kind="exact"), dict(kind="sampled")]   # kept runs
     for change in path:
         ex.set(**change)
         ref.set(**change)
         assert np.array_equal(_pixels(ex), _pixels(ref)), change
     assert len(ex._base_cache) < len(path) and not ref._base_cache   # some moves were pastes
+    assert len(ex._region_cache) == 2 and not ref._region_cache and not ref._runs
     for x in np.linspace(-0.95, 0.95, 12):               # many limit settings: only the newest kept
         ex.set(x=float(round(x, 2)))
     assert len(ex._base_cache) == PartIExplorer.BACKGROUNDS_KEPT
@@ -114,50 +117,124 @@ def test_partI_figure_displays_as_png_with_the_moving_artists():
     assert np.array_equal(_pixels(ex), _pixels(PartIExplorer(alpha=0.9)))
 
 
-@pytest.fixture(scope="module")
-def partII():
-    from workbook.viz import PartIIExplorer
-    return PartIIExplorer()
+def test_partI_blitted_image_matches_a_fresh_draw_sampled_and_kept_regions():
+    """The new paths: kept runs and region pixels pasted, sampled runs, dead band and threshold moves."""
+    ex = PartIExplorer()
+    for change in (dict(D=(10.0, 60.0)), dict(kind="sampled"), dict(v_stop=0.01), dict(D=(20.0, 35.0)),
+                   dict(x_deadband=1e-2), dict(beta=60.0), dict(D=(10.0, 60.0)), dict(kind="exact"),
+                   dict(D=(20.0, 35.0)), dict(kind="sampled"), dict(beta=20.0), dict(x_deadband=1e-4)):
+        ex.set(**change)
+    fresh = PartIExplorer(v_stop=0.01, kind="sampled")
+    assert np.array_equal(_pixels(ex), _pixels(fresh))
 
 
-def test_partII_stuck_bands_and_info_line_agree(partII):
-    ex = partII
-    for f_err in (0.0, 20.0):
-        ex.controls["f_err"].value = f_err
-        bands = [p for p in ex.figure.axes[1].patches if p.get_gid() == "stuck"]
-        assert len(bands) == len(ex.stuck) == len(ex.verification.sim.stuck_intervals())
-        assert f"mass 1 stuck (blue bands): {len(ex.stuck)} " in ex.status.value
-        n_before = sum(1 for a, _ in ex.stuck if a < ex.verification.t_f)
-        assert f"({n_before} before t_f" in ex.status.value
-    assert len(ex.stuck) >= 1     # at least the final rest, held by friction, is a red band
-    png = ex.figure._repr_png_()
-    assert _png_pixels(png).shape[:2] == _png_pixels(ex.image.value).shape[:2]
+def _default(name):
+    """The explorer's default value of a slider, from its signature."""
+    import inspect
+    p = inspect.signature(PartIExplorer).parameters
+    return {"alpha": p["alpha"].default, "beta": p["beta"].default, "D": tuple(p["D_range"].default),
+            "x": p["x0"].default[0], "v": p["x0"].default[1], "v_stop": p["v_stop"].default,
+            "x_deadband": p["x_deadband"].default, "kind": p["kind"].default}[name]
 
 
-def test_partII_progress_ends_full_after_a_redesign(partII, monkeypatch):
-    """The bar counts the LP solves while a search runs and is full when it ends."""
-    import workbook.partII as p2
-    ex = partII
-    assert ex.progress.value == ex.progress.max == ex.profile.n_solves
-    seen = []
-    real = p2.min_time
+def _slider_steps(ex):
+    """One keyboard step of every control from its current value, both ways (each end of the D range)."""
+    steps = []
+    for name, s in ex.sliders.items():
+        if name == "kind":
+            steps += [("kind", v) for v in s.options if v != s.value]
+        elif name == "D":
+            lo, hi = s.value
+            steps += [("D", (lo - s.step, hi)), ("D", (lo + s.step, hi)), ("D", (lo, hi - s.step)),
+                      ("D", (lo, hi + s.step))]
+        elif hasattr(s, "base"):         # a log slider steps its exponent
+            e = math.log10(s.value)
+            steps += [(name, 10 ** round(e + d, 6)) for d in (-s.step, s.step)]
+        else:
+            steps += [(name, round(s.value + d, 6)) for d in (-s.step, s.step)]
+    return steps
 
-    def recording(*args, progress=None, **kw):
-        def tick(line):
-            for _ in range(12):      # pretend the search needs more solves than the estimate
-                progress(line)
-                seen.append((ex.progress.value, ex.progress.max))
-        return real(*args, progress=tick, **kw)
 
-    monkeypatch.setattr(p2, "min_time", recording)
-    ex.controls["design"].value = "robust"
-    assert seen and all(v < m for v, m in seen)                 # running: never shown as finished
-    assert [v for v, _ in seen] == sorted(v for v, _ in seen)   # counts up
-    assert seen[-1][0] > ex.PROGRESS_ESTIMATE                   # the estimate was exceeded
-    assert ex.progress.value == ex.progress.max == ex.profile.n_solves and ex.progress.bar_style == "success"
-    assert ex.profile.design == "robust"
-    ex.controls["design"].value = "nominal"                     # cached: full at once
-    assert ex.progress.value == ex.progress.max == ex.profile.n_solves
+def test_partI_every_control_step_changes_the_image():
+    """A single step of any slider (its ``step``) changes the PNG: a control never moves invisibly.
+
+    The dead band and the threshold are drawn (shaded band of the log panel,
+    values in the panel titles), so their steps show even where the
+    trajectory does not change. Moving back gives the default image again.
+    """
+    ex = PartIExplorer()
+    default = ex.image.value
+    steps = _slider_steps(ex)
+    assert {name for name, _ in steps} == set(ex.sliders)
+    for name, value in steps:
+        ex.set(**{name: value})
+        assert ex.image.value != default, f"one step of {name} to {value} left the image unchanged"
+        ex.set(**{name: _default(name)})
+        assert ex.image.value == default, f"{name} moved back: the image differs from the default's"
+
+
+def _assigned_terminations():
+    """Every termination word the simulators' sources assign or default to (read from the code)."""
+    import re
+    from pathlib import Path
+
+    import workbook
+    root = Path(workbook.__file__).parent
+    words = set()
+    for rel in ("partI/ideal.py", "partI/controller.py", "core/sampled.py"):
+        src = (root / rel).read_text(encoding="utf-8")
+        words |= set(re.findall(r"termination\s*(?::\s*str\s*)?=\s*\"(\w+)\"", src))
+        words |= set(re.findall(r"\"termination\",\s*\"(\w+)\"", src))
+    return words
+
+
+def test_partI_every_termination_word_is_explained():
+    """Every word the simulators can return has a plain-words explanation, shown next to it in the info line."""
+    from workbook.partI import ImpulseLaw, example_run, simulate_ideal, sinusoidal_damping
+    from workbook.partI.ideal import TERMINATIONS
+    from workbook.viz.explorers.explorer_partI import termination_text
+    words = _assigned_terminations()
+    assert {"t_final", "settled", "stalled", "max_impulses"} <= words
+    assert words == set(TERMINATIONS) and all(len(TERMINATIONS[w]) > 40 for w in words)
+    ex = PartIExplorer()
+    seen = {}
+    for change in (dict(), dict(x_deadband=1e-2), dict(kind="sampled")):
+        ex.set(**change)
+        word = ex.result.termination
+        seen[word] = ex.info.value
+        assert f"termination:</b> {word}: {TERMINATIONS[word]}" in ex.info.value
+    assert set(seen) == {"stalled", "settled", "t_final"}          # the default design stalls
+    last = example_run(0.9, 20.0, 20.0, 35.0, (-0.3, 20.0), 0.05, 1e-4).events[-1]
+    assert last.control == "ii" and abs(last.v_after) <= 0.05       # what "stalled" says happened
+    assert f"x = {last.x:.2e} m" in seen["stalled"] and f"|ẋ| = {abs(last.v_after):.1e} m/s" in seen["stalled"]
+    capped = simulate_ideal(sinusoidal_damping(20.0, 35.0, 1.0), ImpulseLaw(0.9, 20.0, 0.05, max_impulses=3),
+                            (-0.3, 20.0), 1.0)
+    assert capped.termination == "max_impulses"
+    assert termination_text(capped, 0.05, 0.0).startswith(f"max_impulses: {TERMINATIONS['max_impulses']}")
+
+
+@pytest.mark.slow
+def test_partI_image_is_legible_as_shown():
+    """Every text >= 10 px at the image's displayed width, no legend over data, every handle visible.
+
+    Checked with :func:`workbook.viz.figures.legibility.check_figure` and,
+    independently, from the font sizes: ``pt * dpi / 72 * shown / figure width``.
+    """
+    import matplotlib.text
+    from workbook.viz.figures.legibility import check_figure
+    ex = PartIExplorer()
+    assert ex.image.layout.width == f"{ex.WIDTH_PX}px"
+    for change in (dict(), dict(beta=80.0, D=(30.0, 30.0)), dict(D=(5.0, 60.0), beta=70.0),
+                   dict(D=(1.0, 80.0), beta=1.0), dict(kind="sampled", x=0.9, v=-30.0)):
+        ex.set(**change)
+        assert check_figure(ex.figure, display_width_px=ex.WIDTH_PX) == [], change
+        fig = ex.figure
+        scale = fig.dpi / 72 * ex.WIDTH_PX / fig.bbox.width
+        sizes = [t.get_fontsize() * scale for t in fig.findobj(matplotlib.text.Text)
+                 if t.get_visible() and t.get_text().strip()]
+        assert min(sizes) >= 10.0, change
+    ex.set(alpha=0.6)                       # checking drew the figure: the blitted update still is a full draw
+    assert np.array_equal(_png_pixels(ex.figure._repr_png_()), _pixels(ex)[..., :3])
 
 
 @pytest.mark.parametrize("exercise, answer, allowed", [

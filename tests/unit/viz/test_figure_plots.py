@@ -79,7 +79,8 @@ def test_regimes_draws_one_phase_plane_per_run_with_its_jumps():
         assert ax.get_xlabel() == "position x (m)" and ax.get_ylabel() == "velocity ẋ (m/s)"
         jumps = sum(len(c.get_segments()) for c in ax.collections)
         assert jumps == len(res.events)                       # one vertical segment per impulse
-        assert {t.get_text() for t in ax.get_legend().get_texts()} <= {"jump of control (i)", "kick of control (ii)"}
+    legend = {t.get_text() for t in axes[-1].get_legend().get_texts()}       # one legend, right of the last panel
+    assert legend == {"jump of control (i)", "kick of control (ii)"} and axes[0].get_legend() is None
     assert runs["beta = 8 1/s"].count("i") == 0 < runs["beta = 20 1/s"].count("i")   # creeping vs crossing
     plt.close(fig)
 

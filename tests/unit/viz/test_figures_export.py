@@ -1,6 +1,8 @@
 """Figure export for slides and papers: styles, reproducible bytes, atomic files, clear errors."""
 import errno
 import filecmp
+import re
+from pathlib import Path
 
 import matplotlib
 import pytest
@@ -11,6 +13,7 @@ from workbook.core.errors import ParameterError  # noqa: E402
 from workbook.teaching.book import list_notebooks  # noqa: E402
 from workbook.teaching.cli import main  # noqa: E402
 from workbook.viz.figures import export as ex  # noqa: E402
+from workbook.viz.figures.legibility import check_figure  # noqa: E402
 from workbook.viz.figures.style import COLORS, STYLES, palette_distance  # noqa: E402
 
 FAST = ["partI_fig01", "partI_fig04", "partII_friction_law"]
@@ -26,12 +29,61 @@ def test_every_figure_belongs_to_an_existing_notebook():
         assert key in reg                                     # Part II's central figures are exportable
 
 
+ROOT = Path(__file__).resolve().parents[3]
+
+
 def test_figure_table_lists_every_figure():
     table = ex.figure_table()
     lines = table.splitlines()
-    assert lines[0].startswith("| Paper figure | File | Notebook |")
+    assert lines[0].startswith("| Paper figure | File | Notebook |") and lines[0].endswith("| Thumbnail |")
     assert len(lines) == 2 + len(ex.registry())
     assert "| Part I Fig. 6 | `partI_fig06.png` | `04_" in table
+    readme = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    start = next(i for i, line in enumerate(readme) if line.startswith("| Paper figure"))
+    end = readme.index("", start)
+    assert readme[start:end] == lines                            # the README shows what --list prints
+
+
+def test_every_figure_has_a_small_thumbnail():
+    from PIL import Image
+    for key in ex.registry():
+        thumb = f"{ex.THUMBNAILS}/{key}.png"
+        assert f"[![{key}]({thumb})]({thumb})" in ex.figure_table()
+        path = ROOT / thumb
+        assert path.is_file(), f"{thumb} missing: run python -m workbook figures --thumbnails {ex.THUMBNAILS}"
+        assert path.stat().st_size < 60 * 1024, thumb
+        assert Image.open(path).size[0] == 320
+
+
+def test_thumbnails_are_written_small_and_reproducible(tmp_path):
+    from PIL import Image
+    (a,) = ex.export_thumbnails(tmp_path / "a", keys=FAST[:1], verbose=False)
+    (b,) = ex.export_thumbnails(tmp_path / "b", keys=FAST[:1], verbose=False)
+    assert a.read_bytes() == b.read_bytes() and a.stat().st_size < 60 * 1024
+    assert Image.open(a).size[0] == 320
+    with pytest.raises(ParameterError, match=r"width must be an integer in \[64, 1024\]"):
+        ex.export_thumbnails(tmp_path, keys=FAST[:1], width=10)
+
+
+#: Known failures: five stacked panels do not fit a 16:9 page at the slides' 16 pt (labels cut).
+_TOO_TALL_FOR_SLIDES = {"partI_fig06"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", list(ex.registry()))
+def test_every_figure_is_legible_in_every_style(key):
+    """Drawn as the export draws it, in each style: no text under the limit, no hidden handle, no covered data."""
+    for style in STYLES:
+        if style == "slides" and key in _TOO_TALL_FOR_SLIDES:
+            with ex.drawn(key, style) as fig:
+                assert check_figure(fig, style), f"{key} fits the slides now: remove it from _TOO_TALL_FOR_SLIDES"
+            continue
+        with ex.drawn(key, style) as fig:
+            problems = check_figure(fig, style)
+            labels = [lab for ax in fig.axes for lab in (ax.get_xlabel(), ax.get_ylabel()) if lab]
+        assert problems == [], f"{key} ({style}):\n" + "\n".join(problems)
+        for lab in labels:                                        # units on every axis: "name (unit)"
+            assert re.search(r"\(.+\)", lab), f"{key}: axis label {lab!r} has no unit"
 
 
 @pytest.mark.slow

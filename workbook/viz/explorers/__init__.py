@@ -2,6 +2,7 @@
 
 - :mod:`~workbook.viz.explorers.limits`           snapping axis limits (the blitting helper)
 - :mod:`~workbook.viz.explorers.explorer_figure`  the explorers' PNG figure and blitting steps
+- :mod:`~workbook.viz.explorers.explorer_free_motion`  the free-motion explorer (notebook 01, Fig. 1)
 - :mod:`~workbook.viz.explorers.explorer_partI`   the Part I explorer
 - :mod:`~workbook.viz.explorers.explorer_partII`  the Part II explorer
 """

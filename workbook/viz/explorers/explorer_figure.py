@@ -9,26 +9,39 @@ makes a figure that fixes both: it displays as ``image/png``
 (``_repr_png_``) and draws its animated artists in every full draw
 (``savefig``, display) except while an explorer caches its background.
 
+Its canvas keeps every text it has rasterised (string, font, colour, angle)
+and pastes the pixels when the same text is drawn again, on a whole pixel:
+matplotlib lays out and renders text glyph by glyph, about 1.5 ms per tick
+label, most of the time an axis takes to redraw when its limits change.
+
 The blitting steps of the Part I explorer (:mod:`workbook.viz.explorers.explorer_partI`):
 :func:`freeze_layout` (first full draw, layout frozen, axis labels pinned),
 :func:`panel_cells` (one grid cell per panel), :func:`redraw_cells` (only the
 panels whose limits changed) and :func:`render_png` (paste the background,
-draw the moving artists, encode).
+draw the moving artists, encode: :func:`encode_png`, unfiltered rows and the
+fastest deflate; Pillow's encoder was most of the cost of an update).
 """
 from __future__ import annotations
 
+import collections
 import io
+import math
+import struct
+import zlib
 
 import numpy as np
 
-__all__ = ["explorer_figure", "freeze_layout", "panel_cells", "pin_axis_labels", "redraw_cells",
-           "render_png"]
+__all__ = ["encode_png", "explorer_figure", "freeze_layout", "panel_cells", "pin_axis_labels",
+           "redraw_cells", "render_png"]
+
+#: Rasterised texts kept per canvas (oldest dropped first); a few kB each.
+TEXTS_KEPT = 2000
 
 _FIGURE_CLASS = None
 
 
 def _figure_class():
-    """The class ``ExplorerFigure``, defined on first use (``matplotlib.figure`` costs ~0.2 s to import)."""
+    """``(ExplorerFigure, ExplorerCanvas)``, defined on first use (``matplotlib.figure`` costs ~0.2 s to import)."""
     global _FIGURE_CLASS
     if _FIGURE_CLASS is None:
         from matplotlib.figure import Figure
@@ -37,16 +50,17 @@ def _figure_class():
             """An Agg figure of an explorer that displays as PNG and draws its moving artists.
 
             ``blitting`` is True while the explorer caches its background: then,
-            as in any matplotlib draw, the animated artists are left out. At any
-            other time (``savefig``, display in a notebook, a full
-            ``canvas.draw()``) they are drawn over the rest, in z-order.
+            as in any matplotlib draw, the animated artists are left out. A full
+            ``canvas.draw()`` draws them over the rest, in z-order; while saving
+            (``savefig``, display in a notebook) matplotlib's axes draw them
+            themselves, so they are not drawn a second time.
             """
 
             blitting = False
 
             def draw(self, renderer):
                 super().draw(renderer)
-                if self.blitting:
+                if self.blitting or self.canvas.is_saving():   # saving: the axes drew them already
                     return
                 for ax in self.axes:
                     moving = [a for a in ax.get_children() if a.get_animated() and a.get_visible()]
@@ -60,8 +74,77 @@ def _figure_class():
                 return buf.getvalue()
 
         ExplorerFigure.__module__ = __name__
-        _FIGURE_CLASS = ExplorerFigure
+        _FIGURE_CLASS = ExplorerFigure, _canvas_class()
     return _FIGURE_CLASS
+
+
+def _canvas_class():
+    """The Agg canvas class of the explorers, whose renderer keeps rasterised texts."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+
+    class TextCachingRenderer(RendererAgg):
+        """An Agg renderer that rasterises each distinct text once and pastes it afterwards.
+
+        A text is rendered on a transparent scratch canvas at a whole pixel,
+        cropped and kept under (string, font, angle, colour, antialiasing);
+        every draw of it, the first included, pastes those pixels at the
+        nearest whole pixel, so a text looks the same wherever it comes from.
+        """
+
+        def __init__(self, width, height, dpi):
+            super().__init__(width, height, dpi)
+            self._texts = collections.OrderedDict()
+
+        def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+            key = (s, hash(prop), float(angle), ismath, tuple(gc.get_rgb()), gc.get_alpha(),
+                   gc.get_antialiased(), self.dpi)
+            hit = self._texts.get(key)
+            if hit is None:
+                hit = self._texts[key] = self._rasterise(gc, s, prop, angle, ismath, mtext)
+                if len(self._texts) > TEXTS_KEPT:
+                    self._texts.popitem(last=False)
+            image, dx, dy = hit
+            if image is None:
+                return
+            paste = self.new_gc()
+            paste.copy_properties(gc)
+            paste.set_alpha(1.0)        # the text's own alpha is in the pixels already
+            # draw_image takes the lower-left corner (y up) and the rows from the bottom
+            self.draw_image(paste, round(x) + dx, self.height - (round(y) + dy + image.shape[0]),
+                            image[::-1])
+            paste.restore()
+
+        def _rasterise(self, gc, s, prop, angle, ismath, mtext):
+            """``(RGBA pixels, dx, dy)``: the text drawn at a whole pixel, cropped; offsets y down."""
+            w, h, _ = self.get_text_width_height_descent(s, prop, ismath)
+            r = int(math.ceil(math.hypot(w, h))) + 4
+            scratch = RendererAgg(2 * r, 2 * r, self.dpi)
+            pen = scratch.new_gc()
+            pen.copy_properties(gc)
+            pen.set_clip_rectangle(None)
+            pen.set_clip_path(None)
+            RendererAgg.draw_text(scratch, pen, r, r, s, prop, angle, ismath=ismath, mtext=mtext)
+            pen.restore()
+            pixels = np.asarray(scratch.buffer_rgba())
+            rows, cols = np.flatnonzero(pixels[..., 3].any(axis=1)), np.flatnonzero(pixels[..., 3].any(axis=0))
+            if not rows.size:
+                return None, 0, 0
+            crop = pixels[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1].copy()
+            return crop, int(cols[0]) - r, int(rows[0]) - r
+
+    class ExplorerCanvas(FigureCanvasAgg):
+        """The Agg canvas of an explorer figure: its renderer is a ``TextCachingRenderer``."""
+
+        def get_renderer(self):
+            w, h = self.get_width_height(physical=True)
+            key = w, h, self.figure.dpi
+            if getattr(self, "_lastKey", None) != key:
+                self.renderer = TextCachingRenderer(w, h, self.figure.dpi)
+                self._lastKey = key
+            return self.renderer
+
+    ExplorerCanvas.__module__ = TextCachingRenderer.__module__ = __name__
+    return ExplorerCanvas
 
 
 def explorer_figure(figsize: tuple[float, float], dpi: float):
@@ -79,9 +162,9 @@ def explorer_figure(figsize: tuple[float, float], dpi: float):
     matplotlib.figure.Figure
         An ``ExplorerFigure`` (see the module docstring).
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    fig = _figure_class()(figsize=figsize, dpi=dpi, layout="constrained")
-    FigureCanvasAgg(fig)
+    figure_class, canvas_class = _figure_class()
+    fig = figure_class(figsize=figsize, dpi=dpi, layout="constrained")
+    canvas_class(fig)
     return fig
 
 
@@ -123,7 +206,7 @@ def freeze_layout(fig, axes) -> None:
 
 
 def panel_cells(fig, axes: dict, rows) -> dict:
-    """Split a figure of two rows of two panels into one cell per panel, halfway between their tight boxes.
+    """Split a figure of rows of panels into one cell per panel, halfway between their tight boxes.
 
     A panel is redrawn inside its cell only (:func:`redraw_cells`), so its
     tick labels may grow (new limits) without leaving stale pixels behind.
@@ -134,8 +217,8 @@ def panel_cells(fig, axes: dict, rows) -> dict:
         Drawn at least once (the tight boxes need a renderer).
     axes : dict of str to matplotlib.axes.Axes
         The panels by name.
-    rows : ((str, str), (str, str))
-        Names of the top-left, top-right and of the bottom-left, bottom-right panels.
+    rows : sequence of sequence of str
+        The names of the panels of each row, top row first, left to right.
 
     Returns
     -------
@@ -145,13 +228,16 @@ def panel_cells(fig, axes: dict, rows) -> dict:
     from matplotlib.transforms import Bbox
     r = fig.canvas.get_renderer()
     tb = {k: a.get_tightbbox(r) for k, a in axes.items()}
-    (tl, tr), (bl, br) = rows
     W, H = fig.bbox.width, fig.bbox.height
-    mid_top = (tb[tl].x1 + tb[tr].x0) / 2
-    mid_bottom = (tb[bl].x1 + tb[br].x0) / 2
-    mid_y = (min(tb[tl].y0, tb[tr].y0) + max(tb[bl].y1, tb[br].y1)) / 2
-    return {tl: Bbox([[0, mid_y], [mid_top, H]]), tr: Bbox([[mid_top, mid_y], [W, H]]),
-            bl: Bbox([[0, 0], [mid_bottom, mid_y]]), br: Bbox([[mid_bottom, 0], [W, mid_y]])}
+    # horizontal cuts between the rows, then vertical cuts between the panels of each row
+    cuts = [H] + [(min(tb[k].y0 for k in upper) + max(tb[k].y1 for k in lower)) / 2
+                  for upper, lower in zip(rows[:-1], rows[1:])] + [0.0]
+    cells = {}
+    for row, top, bottom in zip(rows, cuts[:-1], cuts[1:]):
+        xs = [0.0] + [(tb[a].x1 + tb[b].x0) / 2 for a, b in zip(row[:-1], row[1:])] + [W]
+        for name, left, right in zip(row, xs[:-1], xs[1:]):
+            cells[name] = Bbox([[left, bottom], [right, top]])
+    return cells
 
 
 def redraw_cells(fig, cells: dict, axes: dict, names) -> None:
@@ -178,6 +264,38 @@ def redraw_cells(fig, cells: dict, axes: dict, names) -> None:
         axes[k].draw(r)
 
 
+def encode_png(rgba) -> bytes:
+    """PNG bytes of an RGBA canvas buffer: rows unfiltered, deflate at its fastest level.
+
+    About three times as fast as Pillow's encoder on an explorer figure
+    (Pillow filters every row, which is most of its time) for a file about as
+    small: the figure is mostly flat colour, which deflate packs well
+    unfiltered. The alpha channel is kept: dropping it would cost a strided
+    copy, more than deflating it (it is constant).
+
+    Parameters
+    ----------
+    rgba : ndarray, shape (height, width, 4), uint8
+        The pixels (``canvas.buffer_rgba()``).
+
+    Returns
+    -------
+    bytes
+        A PNG image (8-bit RGBA).
+    """
+    h, w = rgba.shape[:2]
+    raw = np.empty((h, 1 + 4 * w), np.uint8)        # each row: filter byte 0 (none), then R G B A ...
+    raw[:, 0] = 0
+    raw[:, 1:] = rgba.reshape(h, 4 * w)
+
+    def chunk(tag: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)   # 8 bits, RGBA, deflate, adaptive filters, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw.data, 1))
+            + chunk(b"IEND", b""))
+
+
 def render_png(fig, background, artists) -> bytes:
     """Paste ``background``, draw the moving ``artists`` over it, encode the canvas as PNG.
 
@@ -192,13 +310,10 @@ def render_png(fig, background, artists) -> bytes:
     Returns
     -------
     bytes
-        The PNG image.
+        The PNG image (:func:`encode_png`).
     """
-    from PIL import Image
     canvas = fig.canvas
     canvas.restore_region(background)
     for ax, artist in artists:
         ax.draw_artist(artist)
-    buf = io.BytesIO()
-    Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buf, format="png", compress_level=1)
-    return buf.getvalue()
+    return encode_png(np.asarray(canvas.buffer_rgba()))

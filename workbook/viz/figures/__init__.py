@@ -3,6 +3,7 @@
 - :mod:`~workbook.viz.figures.style`               the one style: palette, sizes, new_figure
 - :mod:`~workbook.viz.figures.registry`            the registry of exportable figures
 - :mod:`~workbook.viz.figures.export`              export of every registered figure (the figures command)
+- :mod:`~workbook.viz.figures.legibility`          legible as shown: the limits of each style and the check
 - :mod:`~workbook.viz.figures.response`            the generic time-response plot
 - :mod:`~workbook.viz.figures.figs_partI`          the Part I phase-plane figures: plot functions (phase plane, time
   response, impulses, free motion, design region, jump map) and the registered Figs. 1-6 and our additions

@@ -10,8 +10,8 @@ before any figure is drawn.
 """
 from __future__ import annotations
 
+import contextlib
 import re
-import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -26,8 +26,8 @@ from .style import STYLES, use_style
 
 del figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_studies, figs_partII, figs_testbed  # (only the registrations are needed; keeps pyflakes quiet)
 
-__all__ = ["FORMATS", "FIGURE_NOTEBOOKS", "registry", "check_export", "export", "export_notebook",
-           "figure_table"]
+__all__ = ["FORMATS", "FIGURE_NOTEBOOKS", "THUMBNAILS", "registry", "check_export", "drawn", "export",
+           "export_notebook", "export_thumbnails", "figure_table"]
 
 #: File formats of an export.
 FORMATS = ("png", "pdf", "svg")
@@ -45,6 +45,9 @@ FIGURE_NOTEBOOKS = {
     "partII_fig03": "14", "partII_fig04": "14", "partII_fig05": "14", "partII_fig06": "14",
     "partII_fig07_08": "14", "partII_braking": "16", "partII_creep_tradeoff": "16",
 }
+
+#: Folder of the README's thumbnails, relative to the repository root.
+THUMBNAILS = "docs/img/figures"
 
 # Byte-reproducible output: no dates, no software/version tag.
 _METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "Producer": None},
@@ -100,7 +103,13 @@ def check_export(formats=("png",), keys=None, style: str = "notebook", dpi=None)
 
 
 def _fit(fig, style: str):
-    """Resize ``fig`` for the style: paper keeps the aspect ratio at column width, slides are 16:9."""
+    """Resize ``fig`` for the style: paper keeps the aspect ratio at column width, slides are 16:9.
+
+    Titles wrap at the page edge; slides are laid out by matplotlib's
+    constrained layout (fitting legends outside the axes on the page). A paper figure whose drawn area (tight box:
+    legends right of the axes, long labels) is wider than the column is
+    narrowed until it fits, so it is printed at its size, not scaled down.
+    """
     if style == "notebook":
         return
     width, height = STYLES[style]["figure.figsize"]
@@ -108,10 +117,54 @@ def _fit(fig, style: str):
         w, h = fig.get_size_inches()
         height = width * h / w
     fig.set_size_inches(width, height)
+    for ax in fig.axes:
+        for title in (ax.title, ax._left_title, ax._right_title):
+            title.set_wrap(True)
     if style == "slides":
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)   # "not compatible with tight_layout" for odd axes
-            fig.tight_layout()
+        fig.set_layout_engine("constrained")               # makes room for outside legends and wrapped titles
+        return
+    pad = 2 * STYLES[style]["savefig.pad_inches"]
+    for _ in range(4):                                     # the legend's width does not shrink with the figure
+        fig.canvas.draw()
+        drawn = fig.get_tightbbox(fig.canvas.get_renderer()).width + pad
+        if drawn <= width * 1.005:
+            break
+        fig.set_size_inches(fig.get_size_inches()[0] - (drawn - width), height)
+
+
+@contextlib.contextmanager
+def drawn(key: str, style: str = "notebook"):
+    """The registered figure ``key`` as :func:`export` draws it for ``style``, closed on exit.
+
+    Within the block the style's rcParams (and the export's) are in force,
+    as when the export saves the figure.
+
+    Parameters
+    ----------
+    key : str
+        A registered figure key.
+    style : {"notebook", "paper", "slides"}
+        Export style.
+
+    Yields
+    ------
+    matplotlib.figure.Figure
+        The figure, resized for the style.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown key or style.
+    """
+    import matplotlib.pyplot as plt
+    _, (key,), style, _ = check_export(keys=[key], style=style)
+    with use_style(style), matplotlib.rc_context(_RC):
+        fig = registry()[key][0]().figure
+        try:
+            _fit(fig, style)
+            yield fig
+        finally:
+            plt.close(fig)
 
 
 def export(out: str | Path, formats=("png",), keys=None, style: str = "notebook", dpi=None,
@@ -143,27 +196,20 @@ def export(out: str | Path, formats=("png",), keys=None, style: str = "notebook"
     ParameterError
         For bad arguments, before any figure is drawn.
     """
-    import matplotlib.pyplot as plt
     formats, keys, style, dpi = check_export(formats, keys, style, dpi)
     reg = registry()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
-    with use_style(style), matplotlib.rc_context(_RC):
-        for key in keys:
-            func, caption = reg[key]
-            fig = func().figure
-            try:
-                _fit(fig, style)
-                for fmt in formats:
-                    p = out / f"{key}.{fmt}"
-                    with atomic_path(p) as tmp:
-                        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_METADATA[fmt])
-                    paths.append(p)
-            finally:
-                plt.close(fig)
-            if verbose:
-                print(f"{key}: {caption}", flush=True)
+    for key in keys:
+        with drawn(key, style) as fig:
+            for fmt in formats:
+                p = out / f"{key}.{fmt}"
+                with atomic_path(p) as tmp:
+                    fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_METADATA[fmt])
+                paths.append(p)
+        if verbose:
+            print(f"{key}: {reg[key][1]}", flush=True)
     return paths
 
 
@@ -198,6 +244,64 @@ def export_notebook(notebook: str, out: str | Path = "figures", formats=("png", 
     return export(out, formats=formats, keys=keys, style=style, dpi=dpi, verbose=verbose)
 
 
+def export_thumbnails(out: str | Path = THUMBNAILS, keys=None, width: int = 320, colors: int = 96,
+                      verbose: bool = True) -> list[Path]:
+    """Write a small PNG of each registered figure, as the notebook shows it, for the README's table.
+
+    The notebook-style figure is rendered at its dpi (tight box), scaled to
+    ``width`` (Lanczos), reduced to a palette of ``colors`` colours and saved
+    optimised; the bytes are reproducible.
+
+    Parameters
+    ----------
+    out : str or Path
+        Output folder (created if needed); relative paths are taken from the
+        current folder (default :data:`THUMBNAILS`).
+    keys : sequence of str, optional
+        Figure keys (default: all registered).
+    width : int
+        Width of each thumbnail (px), in [64, 1024].
+    colors : int
+        Palette size, in [16, 256].
+    verbose : bool
+        Print one line per thumbnail with its size.
+
+    Returns
+    -------
+    list of Path
+        The files written, ``<key>.png``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown key or a width or palette size out of range.
+    """
+    import io
+
+    from PIL import Image
+    _, keys, _, _ = check_export(keys=keys)
+    for name, value, lo, hi in (("width", width, 64, 1024), ("colors", colors, 16, 256)):
+        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+            raise ParameterError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for key in keys:
+        buf = io.BytesIO()
+        with drawn(key, "notebook") as fig:
+            fig.savefig(buf, format="png", dpi=fig.dpi, metadata=_METADATA["png"])
+        img = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
+        img = img.resize((width, max(1, round(img.height * width / img.width))), Image.Resampling.LANCZOS)
+        img = img.quantize(colors=colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        p = out / f"{key}.png"
+        with atomic_path(p) as tmp:
+            img.save(tmp, format="png", optimize=True)
+        paths.append(p)
+        if verbose:
+            print(f"{p}: {p.stat().st_size / 1024:.0f} KB", flush=True)
+    return paths
+
+
 def _paper_figure(key: str, caption: str) -> str:
     eq = re.match(r"Eqs?\. \(\d+\)", caption)
     if eq:
@@ -210,8 +314,8 @@ def _paper_figure(key: str, caption: str) -> str:
     return f"Part {part} {label}{' (virtual testbed)' if virtual or part == 'II' and int(a) > 2 else ''}"
 
 
-def figure_table(notebooks: dict | None = None, fmt: str = "png") -> str:
-    """Markdown table of the registered figures: paper figure, file, notebook, caption.
+def figure_table(notebooks: dict | None = None, fmt: str = "png", thumbnails: str = THUMBNAILS) -> str:
+    """Markdown table of the registered figures: paper figure, file, notebook, caption, thumbnail.
 
     Parameters
     ----------
@@ -220,6 +324,9 @@ def figure_table(notebooks: dict | None = None, fmt: str = "png") -> str:
         folder of the repository, when present).
     fmt : str
         Extension shown in the file column.
+    thumbnails : str
+        Folder of the thumbnails (:func:`export_thumbnails`) relative to the
+        README: each row shows ``<thumbnails>/<key>.png``, linked to the file.
 
     Returns
     -------
@@ -229,10 +336,13 @@ def figure_table(notebooks: dict | None = None, fmt: str = "png") -> str:
     if notebooks is None:
         folder = Path(__file__).resolve().parents[3] / "notebooks"
         notebooks = {p.name[:2]: p.name for p in sorted(folder.glob("[0-9][0-9]_*.ipynb"))}
-    rows = ["| Paper figure | File | Notebook | Caption |", "| --- | --- | --- | --- |"]
+    rows = ["| Paper figure | File | Notebook | Caption | Thumbnail |", "| --- | --- | --- | --- | --- |"]
     reg = registry()
     for key in sorted(reg, key=lambda k: (FIGURE_NOTEBOOKS.get(k, "99"), list(reg).index(k))):
         caption, nb = reg[key][1], FIGURE_NOTEBOOKS.get(key, "")
         nb_text = f"`{notebooks.get(nb, nb)}`" if nb else "-"
-        rows.append(f"| {_paper_figure(key, caption)} | `{key}.{fmt}` | {nb_text} | {caption.replace('|', '/')} |")
+        thumb = f"{thumbnails}/{key}.png"
+        rows.append(f"| {_paper_figure(key, caption)} | `{key}.{fmt}` | {nb_text} | {caption.replace('|', '/')} "
+                    f"| [![{key}]({thumb})]({thumb}) |")
     return "\n".join(rows)
+

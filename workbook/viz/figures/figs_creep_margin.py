@@ -7,10 +7,12 @@ they return the Figure. Every simulation is of the virtual two-mass model
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from .registry import register
-from .style import COLORS, figure_function, new_figure
+from .style import COLORS, figure_function, legend_outside, new_figure
 
 __all__ = ["plot_braking", "plot_deficit", "plot_margin_study", "plot_tradeoff", "fig_braking", "fig_creep_tradeoff"]
 
@@ -38,9 +40,9 @@ def plot_braking(results: dict, axes=None):
         axes[0].step(r.t, r.u * 1e3, where="post", color=col, label=f"{label}: t_min = {r.t_min:.3f} s")
         axes[1].plot(r.T * np.arange(r.N + 1), r.x[2], color=col, label=label)
     axes[0].set_ylabel("input torque u (mN m)")
-    axes[0].legend()
+    legend_outside(axes[0])
     axes[0].set_title("Minimum-time LP profiles (virtual two-mass model)")
-    axes[1].set_ylabel("velocity of mass 1 omega1 (rad/s)")
+    axes[1].set_ylabel("mass 1: omega1 (rad/s)")
     axes[1].set_xlabel("time t (s)")
     return fig
 
@@ -106,7 +108,7 @@ def plot_margin_study(studies: dict, rel_fc: float = 0.01, axes=None):
     axes[0].set_title("Creep margin eps of eq. (7) (virtual two-mass model)")
     axes[1].set_ylabel(f"miss |theta1 - x_f| at fc +{rel_fc:.0%} (rad)")
     axes[1].set_xlabel("creep margin eps (rad/s)")
-    axes[1].legend(title="dotted: linear model", fontsize=7)
+    axes[1].legend(title="dotted: linear model")
     return fig
 
 
@@ -174,11 +176,16 @@ def fig_creep_tradeoff(ax=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
+    return plot_tradeoff(_tradeoff_studies(), ax=ax)
+
+
+@lru_cache(maxsize=1)
+def _tradeoff_studies():
+    """The margin sweeps of :func:`fig_creep_tradeoff` (about 20 s; computed once per process)."""
     from ...partII import load_two_mass
     from ...partII.experiments.creep_margin import margin_sweep
     p = load_two_mass()
     grid = np.geomspace(1e-4, 0.3, 7)
-    studies = {"interior point": margin_sweep(p, grid),
-               "vertex (dual simplex)": margin_sweep(p, grid, ("HIGHS",)),
-               "interior point, braking": margin_sweep(p, grid, braking=True)}
-    return plot_tradeoff(studies, ax=ax)
+    return {"interior point": margin_sweep(p, grid),
+            "vertex (dual simplex)": margin_sweep(p, grid, ("HIGHS",)),
+            "interior point, braking": margin_sweep(p, grid, braking=True)}

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .registry import register
-from .style import COLORS, figure_function, new_figure
+from .style import COLORS, figure_function, legend_outside, new_figure
 
 __all__ = ["plot_axis_free_motion", "plot_ranked_runs", "fig09", "fig10_11"]
 
@@ -48,7 +48,7 @@ def plot_axis_free_motion(results, D: float, x0: float, v0: float, ax=None):
     ax.set_xlabel("motor-side position x (mm)")
     ax.set_ylabel("velocity ẋ (mm/s)")
     ax.set_title("Fig. 9 (virtual testbed): free motion with friction spread")
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     return fig
 
 
@@ -83,7 +83,7 @@ def plot_ranked_runs(ranked: dict, backlash: float, axes=None, title: str = ""):
     axes[0].axhspan(-backlash, backlash, color=COLORS["region"], alpha=0.6, lw=0,
                     label=f"± backlash ({backlash * 1e3:g} µm)")
     axes[0].set_ylabel("motor-side position x (mm)")
-    axes[0].legend(fontsize=8)
+    legend_outside(axes[0])
     axes[0].set_title(title or "Controlled position (virtual testbed)")
     axes[1].set_ylabel("control u (N m)")
     axes[1].set_xlabel("time t (s)")

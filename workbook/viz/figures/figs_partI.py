@@ -27,7 +27,7 @@ from ...core.validate import check_positive
 from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, beta_for_cycle_ratio, beta_interval,
                      numerical_example, random_damping, simulate_ideal, stop_ratios)
 from .registry import register
-from .style import COLORS, figure_function, new_figure
+from .style import COLORS, figure_function, legend_outside, new_figure
 
 __all__ = [
     "plot_phase", "plot_time_response", "plot_impulses", "plot_free_motion",
@@ -41,6 +41,9 @@ __all__ = [
 # --------------------------------------------------------------------------
 
 _MARK = {"i": ("v", COLORS["impulse_i"], "control (i)"), "ii": ("^", COLORS["impulse_ii"], "control (ii)")}
+_JUMP_MARKERS = ("o", "s", "D", "^", "v", "P")
+_JUMP_COLORS = (COLORS["main"], COLORS["second"], COLORS["third"], COLORS["impulse_ii"], COLORS["muted"],
+                COLORS["impulse_i"])
 
 
 @figure_function
@@ -194,7 +197,7 @@ def plot_free_motion(plant: DampedMass, x0, n_traj: int = 7, ax=None):
     ax.axvline(0, color="k", lw=0.6)
     ax.set_xlabel("position x (m)")
     ax.set_ylabel("velocity ẋ (m/s)")
-    ax.legend(loc="upper right")
+    legend_outside(ax)
     return fig
 
 
@@ -237,7 +240,7 @@ def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int 
         if keep.any():
             ax.plot(alpha[keep], b_iso[keep], color=COLORS["muted"], lw=0.7)
             mid = np.flatnonzero(keep)[keep.sum() // 2]
-            ax.text(alpha[mid], b_iso[mid], f"ρ={level:g}", fontsize=7, color=COLORS["muted"],
+            ax.text(alpha[mid], b_iso[mid], f"ρ={level:g}", fontsize="small", color=COLORS["muted"],
                     va="bottom", ha="left", clip_on=True)
     ax.fill_between(alpha, lo, np.minimum(hi, top), where=hi > lo, color=COLORS["region"],
                     alpha=0.6, label="admissible: reaches 0 and contracts")
@@ -247,27 +250,32 @@ def plot_design_region(D_min: float, D_max: float, ax=None, points=None, n: int 
             label="β = D_min α/(2α−1) (ρ = 1 at D_min)")
     for a, b, lab in (points or []):
         ax.plot(a, b, "k o", ms=5)
-        ax.annotate(lab, (a, b), textcoords="offset points", xytext=(4, 4), fontsize=8)
+        ax.annotate(lab, (a, b), textcoords="offset points", xytext=(4, 4), fontsize="small")
     ax.set_xlim(0.5, 1.0)
     ax.set_ylim(0, top)
     ax.set_xlabel("α (-)")
     ax.set_ylabel("β (1/s)")
     ax.set_title(f"design region for D in [{D_min:g}, {D_max:g}] 1/s")
-    ax.legend(loc="upper right", fontsize=7)
+    legend_outside(ax)
     return fig
 
 
 @figure_function
-def plot_jump_map(results, ax=None):
+def plot_jump_map(results, ax=None, colors=None, markers=None):
     """Fig. 4: velocity after vs before each control (i) impulse, for several results.
 
     Parameters
     ----------
     results : list of (str, result)
         Legend label and result (events with ``control``, ``v_before`` and
-        ``v_after`` in m/s); the markers shrink from one result to the next.
+        ``v_after`` in m/s); each its own hollow marker, shrinking from one
+        result to the next (8 pt to 4 pt) so coinciding points stay visible.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (default: a new figure).
+    colors : sequence of str, optional
+        One colour per result (default: one colour role each).
+    markers : sequence of (str, float), optional
+        Marker and its size (pt) per result (default: the shrinking markers).
 
     Returns
     -------
@@ -275,16 +283,18 @@ def plot_jump_map(results, ax=None):
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
-    for i, (label, res) in enumerate(results):
-        ev = res.events
-        a = np.array([(e.v_before, e.v_after) for e in ev if e.control == "i"])
+    sizes = np.linspace(8.0, 4.0, max(len(results), 2))
+    colors = colors or [_JUMP_COLORS[i % len(_JUMP_COLORS)] for i in range(len(results))]
+    markers = markers or [(_JUMP_MARKERS[i % len(_JUMP_MARKERS)], sizes[i]) for i in range(len(results))]
+    for (label, res), c, (m, ms) in zip(results, colors, markers):
+        a = np.array([(e.v_before, e.v_after) for e in res.events if e.control == "i"])
         if len(a):
-            ax.plot(a[:, 0], a[:, 1], "o", ms=5 - i, label=label)
+            ax.plot(a[:, 0], a[:, 1], m, ms=ms, mfc="none", mew=1.2, color=c, label=label)
     ax.axhline(0, color="k", lw=0.6)
     ax.axvline(0, color="k", lw=0.6)
     ax.set_xlabel("velocity before impulse ẋ(0⁻) (m/s)")
     ax.set_ylabel("velocity after impulse ẋ(0⁺) (m/s)")
-    ax.legend(fontsize=7)
+    legend_outside(ax)
     return fig
 
 
@@ -351,7 +361,7 @@ def fig02(alpha: float = 0.75, Ds=(20.0, 27.5, 35.0), x0=(-0.3, 20.0), ax=None):
         ax.annotate("", xy=(0, p.v_after), xytext=(0, p.v_before),
                     arrowprops=dict(arrowstyle="->", color=c, lw=1.2))
     ax.set_title(f"Fig. 2: control (i), α = {alpha}: jump ẋ⁺ = (1 − 2α) ẋ⁻ at x = 0")
-    ax.legend(fontsize=7)
+    ax.legend()
     return fig
 
 
@@ -384,12 +394,14 @@ def fig03(alpha: float = 0.75, rate: float = 1000.0, ax=None):
     law = ImpulseLaw(alpha, 20.0, v_stop=1e-3, x_deadband=1e-4, v_deadband=1e-3)
     res = simulate_sampled(DampedMass(27.5), SampledImpulseController(law, 1 / rate),
                            (-0.3, 20.0), 0.1, 1 / rate)
-    plot_phase(res, ax=ax, marker=".", ms=3)
+    plot = plot_phase(res, ax=ax, marker=".", ms=4)
+    plot.artists[0].set_label(f"trajectory, dots: samples every {1e3 / rate:g} ms")
     xs = [e.x for e in res.events if e.control == "i"]
     if xs:
         w = 3 * max(abs(min(xs)), abs(max(xs)))
         ax.set_xlim(-w, w)
     ax.set_title(f"Fig. 3: sampled control (i) at {rate:g} Hz, α = {alpha}: orbits around x = 0")
+    legend_outside(ax)
     return fig
 
 
@@ -404,9 +416,9 @@ def fig04(alphas=(0.6, 0.75, 0.9), Ds=(20.0, 35.0), ax=None):
     Parameters
     ----------
     alphas : sequence of float
-        Weight factors of control (i) (-), each in (0.5, 1).
+        Weight factors of control (i) (-), each in (0.5, 1); one colour each (at most six).
     Ds : sequence of float
-        Constant damping values (1/s).
+        Constant damping values (1/s); one marker each (at most three).
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (default: a new figure).
 
@@ -416,12 +428,15 @@ def fig04(alphas=(0.6, 0.75, 0.9), Ds=(20.0, 35.0), ax=None):
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
     fig, ax = new_figure(ax=ax)
-    results = []
-    for a in alphas:
-        for D in Ds:
+    results, colors, markers = [], [], []
+    shapes = [("o", 8.0), ("s", 4.5), ("D", 3.5)]           # one per D: a large circle around a small square
+    for a, c in zip(alphas, _JUMP_COLORS):
+        for D, m in zip(Ds, shapes):
             law = ImpulseLaw(a, 20.0, v_stop=0.05)
             results.append((f"α = {a}, D = {D:g} 1/s", simulate_ideal(DampedMass(D), law, (-0.3, 20.0), 2.0)))
-    plot_jump_map(results, ax=ax)
+            colors.append(c)
+            markers.append(m)
+    plot_jump_map(results, ax=ax, colors=colors, markers=markers)
     v = np.linspace(0, 16, 2)
     for a in alphas:
         ax.plot(v, (1 - 2 * a) * v, color=COLORS["muted"], lw=0.7)
@@ -463,7 +478,7 @@ def fig05(D: float = 30.0, x_star: float = -0.3, ratios=(0.3, 0.45, 0.5, 0.55, 0
                    mark_impulses=False)
     ax.set_xlim(x_star * 1.05, -0.25 * x_star)
     ax.set_title(f"Fig. 5: kicks of control (ii) from x* = {x_star} m, D = {D:g} 1/s")
-    ax.legend(fontsize=7)
+    legend_outside(ax)
     return fig
 
 
@@ -489,18 +504,18 @@ def design_region(D_min: float = 20.0, D_max: float = 35.0, ax=None):
         (0.9, 20.0, "α=0.9, β=20"), (0.6, 20.0, "α=0.6, β=20")])
 
 
-def _four_axes(axes):
-    """``axes`` as a list of four Axes (the panels of Fig. 6)."""
+def _five_axes(axes):
+    """``axes`` as a list of five Axes (the panels of Fig. 6 and the zoom)."""
     axes = list(np.ravel(axes))
-    if len(axes) != 4:
-        raise ParameterError(f"axes must hold four Axes (panels (a)-(d)), got {len(axes)}")
+    if len(axes) != 5:
+        raise ParameterError(f"axes must hold five Axes (panels (a)-(d) and the zoom (e)), got {len(axes)}")
     return axes
 
 
 @register("partI_fig06", "Fig. 6: numerical example, (a) damping, (b) position, (c) velocity, (d) impulses")
 @figure_function
 def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=None):
-    """Fig. 6 (a)-(d): sampled law at 10 kHz (solid) and ideal law (dashed).
+    """Fig. 6 (a)-(d): sampled law at 10 kHz (solid) and ideal law (dashed), and (e) a zoom of (c).
 
     Parameters
     ----------
@@ -510,9 +525,10 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
         Default: simulated here with ``example.law(alpha, "sampled")`` and
         ``example.law(alpha, "ideal")``.
     zoom : (float, float)
-        Time window (s) of the inset in (c) that shows the sampled chattering.
-    axes : sequence of four matplotlib.axes.Axes, optional
-        Panels (a)-(d) to draw into (default: a new figure, shared time axis).
+        Time window (s) of panel (e): the velocity of the sampled law, its chattering.
+    axes : sequence of five matplotlib.axes.Axes, optional
+        Panels (a)-(e) to draw into (default: a new figure; (a)-(d) share the
+        time axis, (e) has its own).
 
     Returns
     -------
@@ -528,16 +544,20 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
         ideal = {a: simulate_ideal(ex.plant, ex.law(a, "ideal"), ex.x0, ex.t_final)
                  for a in ex.alphas}
     if axes is None:
-        fig, axes = new_figure(4, 1, sharex=True, figsize=(6.4, 8.5))
+        fig, axes = new_figure(5, 1, figsize=(6.4, 10.5), gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.9],
+                                                                          "hspace": 0.6})
+        for ax in axes[1:4]:
+            ax.sharex(axes[0])
+        for ax in axes[:3]:
+            ax.tick_params(labelbottom=False)
     else:
-        axes = _four_axes(axes)
+        axes = _five_axes(axes)
         fig = axes[0].figure
     t = np.linspace(0, ex.t_final, 2001)
     axes[0].step(t, ex.plant.damping(t), where="post", color=COLORS["muted"])
     axes[0].set_ylabel("damping D (1/s)")
     axes[0].set_title(f"Fig. 6: numerical example; solid: sampled at {1 / ex.dt:g} Hz, "
                       "dashed: ideal law\n(damping profile: our assumption)")
-    inset = axes[2].inset_axes([0.45, 0.15, 0.5, 0.75])
     for a, c in zip(ex.alphas, (COLORS["main"], COLORS["second"])):
         res, ide = sampled[a], ideal[a]
         axes[1].plot(res.t, res.x[0], color=c, label=f"α = {a}: sampled, {res.n_events} impulses")
@@ -546,17 +566,18 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
         axes[2].plot(res.t, res.x[1], color=c)
         axes[2].plot(ti, xi[1], "--", color=c, lw=1)
         m = (res.t >= zoom[0]) & (res.t <= zoom[1])
-        inset.plot(res.t[m] * 1e3, res.x[1][m], ".-", color=c, ms=2, lw=0.8)
+        axes[4].plot(res.t[m] * 1e3, res.x[1][m], ".-", color=c, ms=4, lw=0.8)
         plot_impulses(res, ax=axes[3], color=c)
         plot_impulses(ide, ax=axes[3], color=c, label=None)
-    inset.set_xlabel("t (ms)", fontsize=7)
-    inset.set_ylabel("ẋ (m/s)", fontsize=7)
-    inset.tick_params(labelsize=6)
-    inset.set_title("sampled, zoom", fontsize=7)
     axes[1].set_ylabel("position x (m)")
     axes[2].set_ylabel("velocity ẋ (m/s)")
-    axes[1].legend(fontsize=6, loc="lower right")
+    axes[2].axvspan(*zoom, color=COLORS["region"], alpha=0.6, lw=0)
+    legend_outside(axes[1])
     axes[3].set_xlabel("time t (s)")
+    axes[4].set_xlabel("time t (ms)")
+    axes[4].set_ylabel("velocity ẋ (m/s)")
+    axes[4].set_title(f"(e) zoom of (c), shaded there: sampled law, {zoom[0] * 1e3:g}-{zoom[1] * 1e3:g} ms",
+                      loc="left")
     for ax, letter in zip(axes, "abcd"):
         ax.text(0.995, 0.95, f"({letter})", transform=ax.transAxes, ha="right", va="top")
     return fig
@@ -598,7 +619,7 @@ def threshold_effect(v_stops=(0.5, 0.1, 0.02, 0.005), alpha: float = 0.6, D: flo
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("position x (m)")
     ax.set_title(f"ideal law, α = {alpha}, β = 20 1/s, D = {D:g} 1/s: stop threshold")
-    ax.legend(fontsize=7)
+    ax.legend()
     return fig
 
 
@@ -612,6 +633,8 @@ _JUMPS = {"i": (COLORS["impulse_i"], "jump of control (i)"), "ii": (COLORS["impu
 @figure_function
 def plot_regimes(runs, axes=None):
     """Phase planes side by side, every impulse drawn as a vertical jump (notebook 03).
+
+    One legend, right of the last panel, names the jumps of every panel.
 
     Parameters
     ----------
@@ -628,17 +651,18 @@ def plot_regimes(runs, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    fig, axes = new_figure(1, len(runs), figsize=(5.0 * len(runs), 3.8), ax=axes, squeeze=False)
+    fig, axes = new_figure(1, len(runs), figsize=(4.2 * len(runs), 3.8), ax=axes, squeeze=False)
+    handles = {}
     for ax, (name, res) in zip(np.ravel(axes), runs.items()):
         plot_phase(res, ax=ax, mark_impulses=False, lw=1)
         for kind, (color, label) in _JUMPS.items():
             ev = [e for e in res.events if e.kind == kind]
             if ev:
-                ax.vlines([e.x for e in ev], [e.v_before for e in ev], [e.v_after for e in ev],
-                          color=color, lw=1.5, label=label)
+                handles[label] = ax.vlines([e.x for e in ev], [e.v_before for e in ev], [e.v_after for e in ev],
+                                           color=color, lw=1.5, label=label)
         ax.set_title(f"{name}:\n{res.count('ii')} kicks (ii), {res.count('i')} jumps (i)")
-        if res.events:
-            ax.legend(loc="upper right")
+    if handles:
+        legend_outside(np.ravel(axes)[-1], handles=list(handles.values()))
     return fig
 
 

@@ -12,7 +12,7 @@ from functools import lru_cache
 import numpy as np
 
 from .registry import register
-from .style import COLORS, figure_function, new_figure
+from .style import COLORS, figure_function, legend_outside, new_figure
 
 __all__ = ["plot_friction_law", "plot_stickslip", "plot_profile", "plot_profiles", "plot_verification",
            "plot_stiffness_models", "plot_pwc", "plot_coast_floor", "plot_miss_vs_tf", "plot_table_I_sweep",
@@ -42,7 +42,7 @@ def plot_friction_law(law, ax=None):
     ax.plot([0, 0], [-law.fs * 1e3, law.fs * 1e3], color=COLORS["second"], lw=3, label="stuck: f = u_sum, |u_sum| <= fs")
     ax.set_xlabel("velocity of mass 1 omega1 (rad/s)")
     ax.set_ylabel("friction torque f (mN m)")
-    ax.legend()
+    legend_outside(ax)
     ax.set_title("Static + Coulomb friction, eq. (2)")
     return fig
 
@@ -126,7 +126,7 @@ def plot_profile(res, ax=None, label=None, color=None, title=None):
     ax.set_ylabel("input torque u (mN m)")
     if title:
         ax.set_title(title)
-    ax.legend()
+    legend_outside(ax)
     return fig
 
 
@@ -224,7 +224,7 @@ def plot_stiffness_models(sweeps, floor: float = 1e-9, ax=None):
     ax.set_xlabel("stiffness error e = (k_true - k) / k (%)")
     ax.set_ylabel("residual vibration at t_f (rad)")
     ax.set_title("Residual vibration vs stiffness error (virtual model)")
-    ax.legend()
+    legend_outside(ax)
     return fig
 
 
@@ -232,7 +232,7 @@ def plot_stiffness_models(sweeps, floor: float = 1e-9, ax=None):
 def plot_pwc(J, fc, Umax, T, displacements=None, ax=None):
     """Rigid body under Coulomb friction: PWC pulse width and PAPWC width/amplitude vs displacement.
 
-    The PAPWC amplitude is drawn on a twin y-axis.
+    The PAPWC amplitude is drawn on a twin y-axis; one legend, right of both.
 
     Parameters
     ----------
@@ -266,8 +266,8 @@ def plot_pwc(J, fc, Umax, T, displacements=None, ax=None):
     ax2 = ax.twinx()
     ax2.plot(d, [p[1] * 1e3 for p in pw], color=COLORS["third"], lw=0.8, label="PAPWC amplitude (mN m)")
     ax2.set_ylabel("PAPWC amplitude (mN m)")
-    ax.legend(loc="upper left")
-    ax2.legend(loc="lower right")
+    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    ax2.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.18, 1.0), borderaxespad=0.0)
     ax.set_title("Rigid body with Coulomb friction: pulse width / amplitude")
     return fig
 
@@ -420,8 +420,7 @@ def plot_table_I_sweep(rows, paper: float = 0.572, ax=None):
     ax.invert_yaxis()
     ax.set_xlabel("minimum maneuver time t_f (s)")
     ax.set_title("Readings of Table I: no reading reaches the paper's time")
-    ax.set_xlim(0, 1.6 * max(r.rigid_bound for r in rows))   # room for the legend right of the bars
-    ax.legend(loc="lower right")
+    legend_outside(ax)
     return fig
 
 

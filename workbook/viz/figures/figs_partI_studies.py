@@ -14,12 +14,13 @@ input of :func:`workbook.partI.baseline_study.run_study`.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
 from ...partI import LinearAxis, detection, frf, load_linear_axis, load_study_settings, numerical_example, sampling
 from .registry import register
-from .style import COLORS, figure_function, new_figure
+from .style import COLORS, figure_function, legend_outside, new_figure
 
 __all__ = ["plot_pulse_study", "plot_orbit_ratio", "plot_sampling_sweep", "plot_detector_rates",
            "plot_noise_sweep", "plot_frf", "plot_pareto", "fig_pulses", "fig_sampling", "fig_detector",
@@ -54,29 +55,28 @@ def plot_pulse_study(rows, alpha: float, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
+    fig, axes = new_figure(2, 1, figsize=(6.4, 6.8), sharex=True, ax=axes)
     for (D, rs), c in zip(_by(rows, "D").items(), _CYCLE):
         w = np.array([r["width (s)"] for r in rs]) * 1e3
         err = lambda k: np.array([r[k] for r in rs]) - (1 - 2 * alpha)  # noqa: E731
         axes[0].plot(w, err("ratio exact"), "-", color=c, label=f"D = {D:g} 1/s: exact")
         axes[0].plot(w, err("ratio first"), "--", color=c, label="first order −(1 − α) D w")
         axes[0].plot(w, err("ratio sim"), "o", color=c, ms=4, label="simulated")
-        axes[0].plot(w, err("orbit sim"), "s", color=c, ms=3, mfc="none")
+        axes[0].plot(w, err("orbit sim"), "s", color=c, ms=5, mfc="none", label="simulated, orbit v + D x")
         adv = lambda k: np.array([r[k] for r in rs]) * 1e3  # noqa: E731
         axes[1].plot(w, adv("advance exact (m)"), "-", color=c, label=f"D = {D:g} 1/s: exact")
         axes[1].plot(w, adv("advance first (m)"), "--", color=c)
         axes[1].plot(w, adv("advance sim (m)"), "o", color=c, ms=4)
     axes[0].set_xscale("log")
-    axes[0].set_xlabel("pulse width w (ms)")
-    axes[0].set_ylabel("ratio − (1 − 2α) (-)")
-    axes[0].set_title(f"velocity ratio across the pulse, α = {alpha:g}\n(squares: ratio of v + D x, the orbit)")
-    axes[0].legend(fontsize=6, ncol=2)
+    axes[0].set_ylabel("ratio − (1 − 2α)\n(-)")
+    axes[0].set_title(f"velocity ratio across the pulse, α = {alpha:g}")
+    legend_outside(axes[0])
     axes[1].set_xscale("log")
     axes[1].set_yscale("log")
     axes[1].set_xlabel("pulse width w (ms)")
-    axes[1].set_ylabel("position advance during the pulse (mm)")
-    axes[1].set_title("position advance: exact (line),\nv₀ w (1 − α) (dashed), simulated (dots)")
-    axes[1].legend(fontsize=7)
+    axes[1].set_ylabel("advance during\nthe pulse (mm)")
+    axes[1].set_title("position advance: exact (line), v₀ w (1 − α) (dashed), simulated (dots)")
+    legend_outside(axes[1])
     return fig
 
 
@@ -112,7 +112,7 @@ def plot_orbit_ratio(rows, alpha: float, ax=None):
     ax.set_xlabel("sampling rate (Hz)")
     ax.set_ylabel("next / previous crossing velocity (-)")
     ax.set_title(f"jump ratio of sampled control (i), α = {alpha:g}: 1 − 2α e^(−D δ)")
-    ax.legend(fontsize=6)
+    legend_outside(ax)
     return fig
 
 
@@ -132,7 +132,7 @@ def plot_sampling_sweep(rows, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    fig, axes = new_figure(1, 2, figsize=(10, 4), ax=axes)
+    fig, axes = new_figure(2, 1, figsize=(6.4, 6.8), sharex=True, ax=axes)
     for (a, rs), c in zip(_by(rows, "alpha").items(), _CYCLE):
         f = [r["rate (Hz)"] for r in rs]
         axes[0].plot(f, [r["control (i)"] for r in rs], "o-", color=c, label=f"α = {a:g}: control (i), simulated")
@@ -143,8 +143,8 @@ def plot_sampling_sweep(rows, axes=None):
                      label="free motion enters the band")
     for ax in axes:
         ax.set_xscale("log")
-        ax.set_xlabel("sampling rate (Hz)")
-        ax.legend(fontsize=6)
+        legend_outside(ax)
+    axes[1].set_xlabel("sampling rate (Hz)")
     axes[0].set_ylabel("number of impulses (-)")
     axes[1].set_ylabel("settling time into ±3 mm (ms)")
     axes[0].set_title("impulses of the sampled law (numerical example)")
@@ -185,7 +185,7 @@ def plot_detector_rates(curves, sims, dt: float, ax=None):
     ax.set_xlabel("position noise σx (µm)")
     ax.set_ylabel("false control-(i) detections (1/s)")
     ax.set_title("mass at rest, independent sensor noise:\nexact rate (lines), seeded runs (dots)")
-    ax.legend(fontsize=6)
+    legend_outside(ax)
     return fig
 
 
@@ -215,7 +215,7 @@ def plot_noise_sweep(rows, axes=None):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("position noise σx (µm; 0 drawn at 1e-3)")
-        ax.legend(fontsize=6)
+        ax.legend()
     axes[0].set_ylabel("impulses in 1 s (-)")
     axes[1].set_ylabel("false impulses in 1 s (-; 0 drawn at 0.5)")
     axes[0].set_title("numerical example,\nvelocity by backward difference")
@@ -262,7 +262,7 @@ def plot_frf(experiments, dt: float, paper=(22.15, 2.077e4), axes=None):
     axes[2].set_ylabel("coherence (-)")
     axes[2].set_xlabel("frequency (Hz)")
     axes[0].set_title("virtual axis (simulated, cf. Fig. 8): H1 estimate (dots), fit (lines)")
-    axes[0].legend(fontsize=6)
+    legend_outside(axes[0])
     return fig
 
 
@@ -286,7 +286,7 @@ def plot_pareto(studies, titles=None, axes=None):
     """
     studies = [studies] if hasattr(studies, "tuned") else list(studies)
     if axes is None:
-        fig, axes = new_figure(1, len(studies), figsize=(5.5 * len(studies), 4), squeeze=False)
+        fig, axes = new_figure(1, len(studies), figsize=(4.8 * len(studies), 4), squeeze=False)
         axes = axes[0]
     else:
         fig = axes[0].figure
@@ -306,7 +306,7 @@ def plot_pareto(studies, titles=None, axes=None):
         ax.set_xlabel(f"worst-case ∫|u| dt ({u['input']} s)")
         ax.set_ylabel("worst-case settling time (ms)")
         ax.set_title(titles[k] if titles else study.setup.name)
-        ax.legend(fontsize=6)
+        ax.legend()
     return fig
 
 
@@ -400,10 +400,16 @@ def fig_frf(axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
+    return plot_frf(_frf_experiments(), load_linear_axis().dt, axes=axes)
+
+
+@lru_cache(maxsize=1)
+def _frf_experiments():
+    """The FRF experiments of :func:`fig_frf` (about 8 s; computed once per process)."""
     s, p = load_study_settings(), load_linear_axis()
     exps = {}
     for amp in s.value("frf_amplitudes"):
         plant = LinearAxis(p, p.coulomb, n_sub=int(s.value("frf_substeps")))
         e = frf.frf_experiment(plant, amp, s, p.dt)
         exps[f"{amp:g} N m"] = (e["f"], e["H"], e["coherence"], e["fit"])
-    return plot_frf(exps, p.dt, axes=axes)
+    return exps

@@ -12,7 +12,7 @@ from functools import lru_cache
 import numpy as np
 
 from .registry import register
-from .style import COLORS, figure_function, new_figure
+from .style import COLORS, figure_function, legend_outside, new_figure
 
 __all__ = ["VT", "plot_extreme_runs", "plot_boxplots", "plot_spring_torque", "plot_final_errors",
            "plot_export", "plot_corrected_run", "plot_feedback_spread", "plot_mip"]
@@ -51,7 +51,7 @@ def plot_extreme_runs(ex, design, axes=None, fig_no=""):
         ax.axhline(ex.params.x_f, color=COLORS["muted"], ls=":", lw=0.8)
         ax.axvline(ex.t_f(design), color=COLORS["muted"], ls="--", lw=0.8)
         ax.set_ylabel(f"theta{j + 1} (rad)")
-    axes[0].legend(loc="lower right")
+    legend_outside(axes[0])
     axes[1].set_xlabel("time t (s)")
     axes[0].set_title(f"{fig_no} {design}: extreme and best of {len(ex.runs[design])} runs, {VT}")
     return fig
@@ -68,12 +68,11 @@ def _boxes(ax, t, X, every, width):
 
 
 @figure_function
-def plot_boxplots(ex, design, axes=None, every=0.05, fig_no="", inset_until=0.2):
+def plot_boxplots(ex, design, axes=None, every=0.05, fig_no=""):
     """Figs. 5-6: box plots of the positions of all runs at every ``every`` s, mean and max/min curves.
 
     Boxes: quartiles and median; whiskers: the furthest point within 1.5
     inter-quartile ranges; dots: points beyond (the paper's convention).
-    An inset shows the first ``inset_until`` s with boxes every 10 ms.
 
     Parameters
     ----------
@@ -83,8 +82,6 @@ def plot_boxplots(ex, design, axes=None, every=0.05, fig_no="", inset_until=0.2)
     every : float
         Time between boxes (s).
     fig_no : str
-    inset_until : float
-        End of the inset (s); 0 for none.
 
     Returns
     -------
@@ -97,14 +94,7 @@ def plot_boxplots(ex, design, axes=None, every=0.05, fig_no="", inset_until=0.2)
         _boxes(ax, t, X[:, j], every, 0.6 * every)
         ax.axvline(ex.t_f(design), color=COLORS["muted"], ls="--", lw=0.8)
         ax.set_ylabel(f"theta{j + 1} (rad)")
-        if inset_until > 0:
-            ins = ax.inset_axes([0.58, 0.08, 0.38, 0.38])
-            n = int(round(inset_until / (t[1] - t[0]))) + 1
-            _boxes(ins, t[:n], X[:, j, :n], 0.01, 0.006)
-            ins.set_xlabel("t (s)", fontsize=7)
-            ins.set_ylabel("rad", fontsize=7)
-            ins.tick_params(labelsize=6)
-    axes[0].legend(loc="upper left")
+    legend_outside(axes[0])
     axes[1].set_xlabel("time t (s)")
     axes[0].set_title(f"{fig_no} {design}: distribution of {X.shape[0]} runs per time step, {VT}")
     return fig
@@ -137,7 +127,7 @@ def plot_spring_torque(ex, designs=None, ax=None, fig_no="Figs. 7-8"):
         ax.axvline(ex.t_f(d), color=c, ls=":", lw=0.8)
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("spring torque k |theta1 - theta2| (mN m)")
-    ax.legend(fontsize=7)
+    legend_outside(ax)
     ax.set_title(f"{fig_no}: max and mean spring torque over the runs, {VT}")
     return fig
 
@@ -201,7 +191,7 @@ def plot_export(cmp, ax=None):
     ax.axhline(cmp.decimated.target[0], color=COLORS["muted"], ls=":", lw=0.8)
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("position (rad)")
-    ax.legend(fontsize=7)
+    legend_outside(ax)
     ax.set_title(f"Export to the 5 ms loop on the nominal plant, {VT}")
     return fig
 
@@ -270,7 +260,7 @@ def plot_feedback_spread(study, ax=None, band=None):
     ax.set_xticks([0, 1], ["open loop", "corrected"])
     ax.set_xlabel("run set")
     ax.set_ylabel("steady-state error theta1 - x_f (mrad)")
-    ax.legend(fontsize=7)
+    legend_outside(ax)
     ax.set_title(f"Final errors of {len(eo)} runs, {VT}")
     return fig
 
@@ -300,7 +290,7 @@ def plot_mip(sol, sim, analytic, ax=None):
     axes[0].plot(t, sim[0], color=COLORS["main"], lw=0.8, label="event-driven simulation (at the samples)")
     axes[0].plot(t, sim[1], color=COLORS["second"], lw=0.8)
     axes[0].set_ylabel("q (m), v (m/s)")
-    axes[0].legend(fontsize=7)
+    legend_outside(axes[0])
     axes[1].step(t, np.r_[sol.u, sol.u[-1]], where="post", color=COLORS["third"],
                  label=f"MILP input, t_f = {sol.t_f:.4f} s")
     tf, t1, ts = analytic
@@ -308,7 +298,7 @@ def plot_mip(sol, sim, analytic, ax=None):
                  label=f"analytic bang-bang, t_f* = {tf:.4f} s")
     axes[1].set_ylabel("input u (N)")
     axes[1].set_xlabel("time t (s)")
-    axes[1].legend(fontsize=7)
+    legend_outside(axes[1])
     axes[0].set_title(f"Driessen & Sadegh example 1: MILP with N = {sol.N} steps (simulation)")
     return fig
 

@@ -16,8 +16,8 @@ import numpy as np
 
 from ...core.errors import ParameterError
 
-__all__ = ["STYLE", "STYLES", "COLORS", "new_figure", "use_style", "active_style", "simulate_cvd",
-           "palette_distance"]
+__all__ = ["STYLE", "STYLES", "COLORS", "new_figure", "use_style", "active_style", "legend_outside",
+           "simulate_cvd", "palette_distance"]
 
 #: rcParams of every workbook figure as the notebooks show it (grid on, medium sizes).
 STYLE = {
@@ -39,11 +39,13 @@ STYLE = {
 #: notebooks), ``paper`` (one journal column, 3.5 in wide, small fonts) and ``slides``
 #: (16:9, large fonts, thick lines). ``figure.figsize`` is the size every figure is set to
 #: on export: paper keeps each figure's aspect ratio at this width (tight bounding box),
-#: slides use it as is (the page is exactly 16:9, the layout tightened to fit).
+#: slides use it as is (the page is exactly 16:9, the layout tightened to fit). The sizes
+#: meet :data:`~workbook.viz.figures.legibility.LIMITS` as shown: every text of the paper
+#: style is 6 pt or more (``"small"`` = 0.83 x 7.5 pt), of the slides 10.1 pt or more.
 STYLES = {
     "notebook": dict(STYLE),
-    "paper": {**STYLE, "figure.figsize": (3.5, 2.3), "font.size": 7, "axes.titlesize": 7,
-              "axes.labelsize": 7, "xtick.labelsize": 6, "ytick.labelsize": 6, "legend.fontsize": 5.5,
+    "paper": {**STYLE, "figure.figsize": (3.5, 2.3), "font.size": 7.5, "axes.titlesize": 7,
+              "axes.labelsize": 7, "xtick.labelsize": 6.5, "ytick.labelsize": 6.5, "legend.fontsize": 6.5,
               "lines.linewidth": 1.0, "lines.markersize": 3, "axes.linewidth": 0.6,
               "grid.linewidth": 0.4, "savefig.dpi": 300, "savefig.pad_inches": 0.02},
     "slides": {**STYLE, "figure.figsize": (10.0, 5.625), "font.size": 16, "axes.titlesize": 16,
@@ -144,6 +146,23 @@ def new_figure(nrows: int = 1, ncols: int = 1, ax=None, **kw):
     with matplotlib.rc_context(active_style()):
         fig, axes = plt.subplots(nrows, ncols, **kw)
     return fig, axes
+
+
+def legend_outside(ax, **kw):
+    """A legend right of the axes, top-aligned: for axes whose data leave no free corner.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes whose labelled artists the legend lists.
+    **kw
+        Passed to :meth:`matplotlib.axes.Axes.legend` (e.g. ``handles``).
+
+    Returns
+    -------
+    matplotlib.legend.Legend
+    """
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, **kw)
 
 
 def _linear(rgb):

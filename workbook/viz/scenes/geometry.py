@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import io
 import math
+import struct
 
 import numpy as np
 
@@ -53,7 +54,7 @@ def translation(x=0.0, y=0.0, z=0.0) -> np.ndarray:
     return m
 
 
-def label_texture(mc, text: str, color: str = "#000000"):
+def label_texture(mc, text: str, color: str = "#000000", tight: bool = False):
     """A PNG texture with ``text`` (rendered by matplotlib, no fonts needed in the browser).
 
     Parameters
@@ -61,13 +62,20 @@ def label_texture(mc, text: str, color: str = "#000000"):
     mc : module
         The meshcat module (:func:`~workbook.viz.scenes.meshcat_server.import_meshcat`).
     text : str
-        The text, centred on a white 4 x 1 inch image at 96 dpi.
+        The text, at 30 pt and 96 dpi.
     color : str
         Text colour.
+    tight : bool
+        False: the text centred on a white 4 x 1 inch image. True: the image
+        is the text's own box plus a margin of a fifth of its height, on a
+        transparent background (a label that fills its plane and hides
+        nothing behind it).
 
     Returns
     -------
-    meshcat.geometry.ImageTexture
+    texture : meshcat.geometry.ImageTexture
+    aspect : float
+        Width over height of the image.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -75,11 +83,17 @@ def label_texture(mc, text: str, color: str = "#000000"):
     FigureCanvasAgg(fig)
     fig.text(0.5, 0.5, text, ha="center", va="center", fontsize=30, color=color)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", facecolor="white")
-    return mc.geometry.ImageTexture(image=mc.geometry.PngImage(buf.getvalue()))
+    if tight:
+        fig.savefig(buf, format="png", transparent=True, bbox_inches="tight", pad_inches=0.06)
+    else:
+        fig.savefig(buf, format="png", facecolor="white")
+    png = buf.getvalue()
+    w, h = struct.unpack(">II", png[16:24])          # the IHDR chunk: width, height
+    return mc.geometry.ImageTexture(image=mc.geometry.PngImage(png)), w / h
 
 
-def text_label(mc, vis, text: str, x: float, y: float, z: float, width: float = 2.0, color="#000000"):
+def text_label(mc, vis, text: str, x: float, y: float, z: float, width: float = 2.0, color="#000000",
+               height: float | None = None):
     """Put a flat box textured with ``text`` (:func:`label_texture`) at ``vis``, centred at ``(x, y, z)``.
 
     Parameters
@@ -93,12 +107,24 @@ def text_label(mc, vis, text: str, x: float, y: float, z: float, width: float = 
     x, y, z : float
         Centre (scene units).
     width : float
-        Width of the box (scene units); its height is ``width / 4``.
+        Without ``height``: width of the box (scene units), its height is
+        ``width / 4``, the text centred on white.
     color : str
         Text colour.
+    height : float, optional
+        Height of the text's box (scene units, margins included): the box
+        fits the text (its width follows the text), transparent around the
+        letters; ``width`` is then ignored.
     """
-    mat = mc.geometry.MeshBasicMaterial(map=label_texture(mc, text, color))
-    vis.set_object(mc.geometry.Box([width, 0.02, width / 4]), mat)
+    texture, aspect = label_texture(mc, text, color, tight=height is not None)
+    if height is None:
+        mat = mc.geometry.MeshBasicMaterial(map=texture)
+        size = [width, 0.02, width / 4]
+    else:
+        # front faces only: through the transparent front the back face would show the text mirrored
+        mat = mc.geometry.MeshBasicMaterial(map=texture, transparent=True, side=0)
+        size = [check_positive(height, "height") * aspect, 0.02, height]
+    vis.set_object(mc.geometry.Box(size), mat)
     vis.set_transform(translation(x, y, z))
 
 

@@ -14,6 +14,10 @@ from .geometry import (hex_color, translation, text_label, setup_view, segment_m
 from ..figures.style import COLORS
 
 
+#: Height of the scene's text labels (scene units): about 20 px in a clip 420 px high.
+LABEL_HEIGHT = 0.75
+
+
 def _partI_path(result, t_end: float, n: int = 2000):
     """Dense (t, x, v) of a two-state result up to ``t_end``, with both sides of every impulse jump."""
     if len(result.state_names) != 2:
@@ -72,9 +76,11 @@ def _lane_objects(mc, lane, label: str, col: str, sc: _Scale) -> None:
     lane["phase/v_axis"].set_object(g.Line(g.PointsGeometry(np.array(
         [[0, 0], [y, y], [z0 - 2.1, z0 + 2.1]], dtype=np.float32)),
         segment_material(mc, "#000000", 1)))
-    text_label(mc, lane["label"], label, -sx * x_max + 0.6, y, z0 + 1.9, width=3.0, color=col)
-    text_label(mc, lane["label_x"], "x", sx * x_max + 0.7, y, z0, width=1.2)
-    text_label(mc, lane["label_v"], "v", 0.5, y, z0 + 2.2, width=1.2)
+    # labels fitted to their text, outside the phase plane (the path starts at its top left corner):
+    # the lane above its left half, x at the right end of the x axis, ẋ above the v axis
+    text_label(mc, lane["label"], label, -0.55 * sx * x_max, y, z0 + 2.6, color=col, height=LABEL_HEIGHT)
+    text_label(mc, lane["label_x"], "x", sx * x_max + 0.7, y, z0, height=LABEL_HEIGHT)
+    text_label(mc, lane["label_v"], "ẋ", 0.0, y, z0 + 2.1 + 0.6 * LABEL_HEIGHT, height=LABEL_HEIGHT)
     lane["phase/point"].set_object(g.Sphere(0.09), g.MeshLambertMaterial(color=hex_color(col)))
 
 
@@ -191,7 +197,7 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
     sc = _Scale(x_max=x_max, v_max=v_max, sx=3.5 / x_max, sv=2.0 / v_max)
     lane_gap = 2 * 3.5 + 2.5
     cxs = [(i - (len(results) - 1) / 2) * lane_gap for i in range(len(results))]
-    setup_view(vis, (0.0, -2.5 - 4.0 * len(results), 1.5))
+    setup_view(vis, (0.0, -2.5 - 3.0 * len(results), 1.5))
 
     for k, ((t, xv, events), label, cx) in enumerate(zip(paths, labels, cxs)):
         lane = vis[f"lane{k}"]

@@ -12,6 +12,15 @@ from ..figures.style import COLORS
 from ...core.errors import ParameterError
 
 
+#: Colours of the scene besides disk 1's lane colour (:data:`LANE_COLORS`), one meaning each. The lit
+#: brake has the colour of the explorer's stuck bands (``COLORS["region"]``): both mean "mass 1 stuck";
+#: no disk, and nothing else in the scene, is drawn in it (CIELAB distance >= 20 to every other colour
+#: of the scene, normal and simulated colour-blind vision: ``palette_distance``).
+PARTII_SCENE_COLORS = {"disk 2": "#b0b0b0", "shaft (spring)": "#808080", "spoke": "#202020",
+                       "brake pad": "#404040", "twist needle": COLORS["impulse_ii"],
+                       "brake lit (mass 1 stuck)": COLORS["region"]}
+
+
 def _rot_x(angle: float) -> np.ndarray:
     c, s_ = math.cos(angle), math.sin(angle)
     m = np.eye(4)
@@ -27,8 +36,11 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
     brake act here) and disk 2 (load) turn about a common shaft by
     ``theta1`` and ``theta2``; a spoke on each disk shows its angle, the
     shaft between them is the spring and a needle above it shows the spring
-    twist ``theta2 - theta1`` magnified 20 times. The brake pad on disk 1
-    turns orange while mass 1 is stuck (stick phases of the exact simulation).
+    twist ``theta2 - theta1`` magnified 20 times. The brake pad under disk 1
+    (dark grey) lights light blue, the colour of the explorer's stuck bands,
+    while mass 1 is stuck (stick phases of the exact simulation). Disk 1 has
+    its lane's colour (:data:`LANE_COLORS`: indigo, orange, green, grey),
+    disk 2 is light grey; see :data:`PARTII_SCENE_COLORS`.
 
     Parameters
     ----------
@@ -61,27 +73,28 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
     t_end = min(float(r.t_final) for r in sims)
     mc, rec, vis, anim, n_frames, tf = new_recording(t_end, slowdown, fps)
     g = mc.geometry
+    c = {k: hex_color(v) for k, v in PARTII_SCENE_COLORS.items()}
     gap = 4.0
     setup_view(vis, (1.0, -2.0 - 2.5 * len(sims), 1.2))
     for k, (sim, label) in enumerate(zip(sims, labels)):
         lane = vis[f"lane{k}"]
         lane.set_transform(translation((k - (len(sims) - 1) / 2) * gap, 0.0, 0.0))
         col = LANE_COLORS[k]
-        lane["shaft"].set_object(g.Cylinder(2.0, 0.05), g.MeshLambertMaterial(color=0x808080))
+        lane["shaft"].set_object(g.Cylinder(2.0, 0.05), g.MeshLambertMaterial(color=c["shaft (spring)"]))
         lane["shaft"].set_transform(TURN_Y_TO_X)
         for d, xpos, rad in ((1, -1.0, 0.9), (2, 1.0, 1.1)):
             disk = lane[f"disk{d}"]
             disk["body"].set_object(g.Cylinder(0.18, rad), g.MeshLambertMaterial(
-                color=hex_color(col) if d == 1 else 0xb0b0b0))
+                color=hex_color(col) if d == 1 else c["disk 2"]))
             disk["body"].set_transform(TURN_Y_TO_X)
-            disk["spoke"].set_object(g.Box([0.2, 0.08, rad]), g.MeshLambertMaterial(color=0x202020))
+            disk["spoke"].set_object(g.Box([0.2, 0.08, rad]), g.MeshLambertMaterial(color=c["spoke"]))
             disk["spoke"].set_transform(translation(0.0, 0.0, rad / 2))
             disk.set_transform(translation(xpos, 0, 0))
-        lane["brake/pad"].set_object(g.Box([0.3, 0.4, 0.25]), g.MeshLambertMaterial(color=0x404040))
+        lane["brake/pad"].set_object(g.Box([0.3, 0.4, 0.25]), g.MeshLambertMaterial(color=c["brake pad"]))
         lane["brake/pad"].set_transform(translation(-1.0, 0.0, -1.05))
-        lane["brake/lit"].set_object(g.Box([0.34, 0.44, 0.29]), g.MeshBasicMaterial(color=hex_color(COLORS["second"])))
+        lane["brake/lit"].set_object(g.Box([0.34, 0.44, 0.29]), g.MeshBasicMaterial(color=c["brake lit (mass 1 stuck)"]))
         lane["brake/lit"].set_transform(translation(-1.0, 0.0, -1.05))
-        lane["needle"].set_object(g.Box([0.04, 0.04, 0.8]), g.MeshLambertMaterial(color=hex_color(COLORS["impulse_ii"])))
+        lane["needle"].set_object(g.Box([0.04, 0.04, 0.8]), g.MeshLambertMaterial(color=c["twist needle"]))
         text_label(mc, lane["label"], label, 0.0, 0.0, 1.8, width=2.6, color=col)
         xs = sim.evaluate(tf)
         modes = sim.mode_at(tf)
@@ -96,7 +109,7 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
         stuck = np.asarray(modes) == 0
         visibility_keyframes(anim, lane["brake/lit"], stuck, n_frames)
     vis.set_animation(anim, play=True, repetitions=1000)
-    title = title or ("Part II: two disks on a torsional spring, brake on disk 1 lit while stuck ("
+    title = title or ("Part II: two disks on a torsional spring, brake on disk 1 lit light blue while stuck ("
                       + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")
     return Clip(name, title, rec, n_frames / fps)
 
