@@ -68,69 +68,79 @@ def _partI_rows(repeat: int):
     return rows
 
 
-def _explorer_rows(repeat: int):
-    """Redraw time of the Part I explorer per slider change (simulate + draw + PNG).
+def _p95(times) -> float:
+    return float(np.percentile(times, 95))
 
-    Each slider is moved back and forth ``repeat`` times; the row gives the
-    median and the worst. Some moves need new axis limits or a new design
-    region, so those panels are redrawn; the others only blit the moving
-    artists. A rescaling move is measured twice: as a user moving back and
-    forth gets it (the backgrounds of limits seen before are pasted) and
-    drawn anew every time (an explorer that keeps no backgrounds: the cost
-    of limits never seen).
+
+def _explorer_rows(repeat: int):
+    """Update time of the Part I and free-motion explorers per control (simulate + draw + PNG), p95.
+
+    Each control is moved through a spread of values on its slider (single
+    steps and jumps, both ways), ``repeat`` rounds, in both simulation modes
+    of the Part I explorer; the row gives the 95th percentile (the goal is on
+    it: input to image in the browser adds the comm message and the decode)
+    and the median. A second Part I explorer keeps no backgrounds, regions or
+    runs (``*_KEPT = 0``): every move there is a first visit.
     """
-    from ..viz import PartIExplorer
-    ex = PartIExplorer()
+    from ..viz import FreeMotionExplorer, PartIExplorer
+    moves = {"alpha": (0.91, 0.9, 0.6, 0.9), "beta": (20.5, 20.0, 40.0, 20.0),
+             "D": ((20.5, 35.0), (20.0, 35.0), (20.0, 35.5), (20.0, 35.0), (12.0, 50.0), (20.0, 35.0)),
+             "x": (-0.29, -0.3, -0.8, -0.3), "v": (20.5, 20.0, -10.0, 20.0),
+             "v_stop": (0.06, 0.05, 0.01, 0.05), "x_deadband": (1.3e-4, 1e-4, 1e-2, 1e-4)}
     rows = []
-    cases = [("alpha", (0.6, 0.9), "blit"), ("beta", (25.0, 20.0), "blit"),
-             ("v_stop", (0.01, 0.05), "blit"), ("x", (-0.5, -0.3), "position panels redrawn"),
-             ("D", ((15.0, 40.0), (20.0, 35.0)), "design region redrawn"),
-             ("beta", (70.0, 20.0), "diverging design: every panel rescaled"),
-             ("v", (-25.0, 20.0), "three trajectory panels rescaled")]
-    anew = PartIExplorer()
-    anew.BACKGROUNDS_KEPT = 0         # every rescaling move draws its panels, as on a first visit
-    for name, values, note in cases:
-        runs = [(ex, "", "; moved back: kept backgrounds pasted" if "rescaled" in note else "")]
-        if "rescaled" in note:
-            runs.append((anew, ", drawn anew", "; no kept backgrounds (a first visit)"))
-        for explorer, how, detail in runs:
-            explorer.set(**{name: values[-1]})
-            times = [explorer.set(**{name: v}) for _ in range(repeat) for v in values]
-            rows.append((f"Explorer  Part I redraw, slider {name} {values[0]}<->{values[-1]}{how}",
-                         float(np.median(times)), 0.100,
-                         f"median of {len(times)}, worst {max(times) * 1e3:.0f} ms; {note}{detail}"))
-    ex.set(kind="sampled")
-    times = [ex.set(alpha=a) for a in (0.6, 0.9) * repeat]
-    rows.append(("Explorer  Part I redraw, slider alpha (sampled 10 kHz)", float(np.median(times)), 0.100,
-                 f"median of {len(times)}, worst {max(times) * 1e3:.0f} ms; simulation in the loop"))
+    fresh = PartIExplorer()
+    fresh.BACKGROUNDS_KEPT = fresh.REGIONS_KEPT = fresh.RUNS_KEPT = 0
+    for explorer, how in ((PartIExplorer(), ""), (fresh, ", nothing kept (first visits)")):
+        for kind in ("exact", "sampled"):
+            explorer.set(kind=kind)
+            for name, values in moves.items():
+                times = [explorer.set(**{name: v}) for _ in range(repeat) for v in values]
+                rows.append((f"Explorer  Part I {name}, {kind}{how}, p95", _p95(times), 0.100,
+                             f"median {np.median(times) * 1e3:.0f} ms of {len(times)} moves"))
+        explorer.set(kind="exact")
+        times = [explorer.set(kind=k) for _ in range(repeat) for k in ("sampled", "exact")]
+        rows.append((f"Explorer  Part I toggle exact/sampled{how}, p95", _p95(times), 0.100,
+                     f"median {np.median(times) * 1e3:.0f} ms of {len(times)} moves"))
+    free = FreeMotionExplorer()
+    for name, values in {"D_range": ((20.5, 35.0), (20.0, 35.0), (5.0, 90.0), (20.0, 35.0)),
+                         "x0": (-0.31, -0.3, -0.9, -0.3), "v0": (20.5, 20.0, 5.0, 20.0)}.items():
+        times = [free.set(**{name: v}) for _ in range(repeat) for v in values]
+        rows.append((f"Explorer  free motion (notebook 01) {name}, p95", _p95(times), 0.100,
+                     f"median {np.median(times) * 1e3:.0f} ms of {len(times)} moves"))
     return rows
 
 
 def _explorer_partII_rows(repeat: int):
-    """The Part II explorer: one model-error slider step (verify + draw + PNG) and a re-design.
+    """The Part II explorer: each model-error slider (verify + draw + PNG), p95, and every first re-design.
 
-    Slider steps use the cached profile (no LP); a re-design solves the LP for
-    a new ``T`` / design once, then comes from the cache.
+    Slider steps use the cached profile (no LP), over the whole slider range.
+    A re-design solves the minimum-time search for a ``(T, design)`` not solved
+    before (each pair once, the cache emptied first), then draws.
     """
     import time as _time
     from ..viz import PartIIExplorer
     ex = PartIIExplorer()                                     # T = 5 ms, nominal, solved once here
-    steps = []
-    for i in range(2 * repeat):
-        t0 = _time.perf_counter()
-        ex.controls["k_err"].value = 10.0 if i % 2 == 0 else 0.0
-        steps.append(_time.perf_counter() - t0)
-    rows = [("Explorer  Part II model-error slider step (verify + draw)", float(np.median(steps)), 0.300,
-             f"median of {len(steps)}, worst {max(steps) * 1e3:.0f} ms")]
-    t0 = _time.perf_counter()
-    ex.controls["T"].value = 0.001                             # a new LP at T = 1 ms
-    first = _time.perf_counter() - t0
-    ex.controls["T"].value = 0.005
-    t0 = _time.perf_counter()
-    ex.controls["T"].value = 0.001                             # now from the cache
-    cached = _time.perf_counter() - t0
-    rows.append(("Explorer  Part II re-design at T = 1 ms (search + verify + draw)", first, 1.0,
-                 f"from the cache afterwards: {cached * 1e3:.0f} ms"))
+    rows = []
+    for name in ("k_err", "f_err"):
+        times = []
+        for _ in range(repeat):
+            for v in (1.0, 0.0, 10.0, -10.0, 30.0, -30.0, 0.0):
+                t0 = _time.perf_counter()
+                ex.controls[name].value = v
+                times.append(_time.perf_counter() - t0)
+        rows.append((f"Explorer  Part II {name} slider step (verify + draw), p95", _p95(times), 0.200,
+                     f"median {np.median(times) * 1e3:.0f} ms of {len(times)} moves"))
+    for T in ex.T_CHOICES:
+        for design in ("nominal", "robust"):
+            ex._cache.clear()
+            ex.controls["design"].value = "robust" if design == "nominal" else "nominal"
+            ex.controls["T"].value = T
+            ex._cache.clear()
+            t0 = _time.perf_counter()
+            ex.controls["design"].value = design
+            first = _time.perf_counter() - t0
+            rows.append((f"Explorer  Part II re-design T={T * 1e3:g} ms, {design} (search + verify + draw)",
+                         first, 1.0, f"{ex.profile.n_solves} LPs"))
     return rows
 
 

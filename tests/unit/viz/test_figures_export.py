@@ -65,19 +65,11 @@ def test_thumbnails_are_written_small_and_reproducible(tmp_path):
         ex.export_thumbnails(tmp_path, keys=FAST[:1], width=10)
 
 
-#: Known failures: five stacked panels do not fit a 16:9 page at the slides' 16 pt (labels cut).
-_TOO_TALL_FOR_SLIDES = {"partI_fig06"}
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("key", list(ex.registry()))
 def test_every_figure_is_legible_in_every_style(key):
     """Drawn as the export draws it, in each style: no text under the limit, no hidden handle, no covered data."""
     for style in STYLES:
-        if style == "slides" and key in _TOO_TALL_FOR_SLIDES:
-            with ex.drawn(key, style) as fig:
-                assert check_figure(fig, style), f"{key} fits the slides now: remove it from _TOO_TALL_FOR_SLIDES"
-            continue
         with ex.drawn(key, style) as fig:
             problems = check_figure(fig, style)
             labels = [lab for ax in fig.axes for lab in (ax.get_xlabel(), ax.get_ylabel()) if lab]

@@ -104,11 +104,11 @@ def plot_margin_study(studies: dict, rel_fc: float = 0.01, axes=None):
         axes[1].loglog(eps, [r.fc_rest[rel_fc] for r in rows], "o-", color=col, label=f"{label}: exact plant")
         axes[1].loglog(eps, [r.fc_linear[rel_fc] for r in rows], ":", color=col)
     axes[0].set_ylabel("minimum time t_min (s)")
-    axes[0].legend()
+    legend_outside(axes[0])
     axes[0].set_title("Creep margin eps of eq. (7) (virtual two-mass model)")
     axes[1].set_ylabel(f"miss |theta1 - x_f| at fc +{rel_fc:.0%} (rad)")
     axes[1].set_xlabel("creep margin eps (rad/s)")
-    axes[1].legend(title="dotted: linear model")
+    legend_outside(axes[1], title="dotted: linear model")   # the misses rise through every corner
     return fig
 
 

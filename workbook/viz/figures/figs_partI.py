@@ -27,7 +27,7 @@ from ...core.validate import check_positive
 from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, beta_for_cycle_ratio, beta_interval,
                      numerical_example, random_damping, simulate_ideal, stop_ratios)
 from .registry import register
-from .style import COLORS, figure_function, legend_outside, new_figure
+from .style import COLORS, STYLES, active_style, figure_function, legend_outside, new_figure
 
 __all__ = [
     "plot_phase", "plot_time_response", "plot_impulses", "plot_free_motion",
@@ -512,7 +512,8 @@ def _five_axes(axes):
     return axes
 
 
-@register("partI_fig06", "Fig. 6: numerical example, (a) damping, (b) position, (c) velocity, (d) impulses")
+@register("partI_fig06", "Fig. 6: numerical example, (a) damping, (b) position, (c) velocity, (d) impulses; "
+                        "(e) zoom of (c)")
 @figure_function
 def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=None):
     """Fig. 6 (a)-(d): sampled law at 10 kHz (solid) and ideal law (dashed), and (e) a zoom of (c).
@@ -543,7 +544,17 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
     if ideal is None:
         ideal = {a: simulate_ideal(ex.plant, ex.law(a, "ideal"), ex.x0, ex.t_final)
                  for a in ex.alphas}
-    if axes is None:
+    legend_ax = None
+    if axes is None and active_style() is STYLES["slides"]:   # a 16:9 page: (a)-(c) left, (d), (e) right
+        fig, grid = new_figure(3, 2, figsize=STYLES["slides"]["figure.figsize"])
+        axes, legend_ax = [grid[0, 0], grid[1, 0], grid[2, 0], grid[0, 1], grid[1, 1]], grid[2, 1]
+        legend_ax.set_axis_off()
+        for ax in axes[1:4]:
+            ax.sharex(axes[0])
+        for ax in axes[:2]:
+            ax.tick_params(labelbottom=False)
+        axes[2].set_xlabel("time t (s)")
+    elif axes is None:
         fig, axes = new_figure(5, 1, figsize=(6.4, 10.5), gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.9],
                                                                           "hspace": 0.6})
         for ax in axes[1:4]:
@@ -555,9 +566,14 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
         fig = axes[0].figure
     t = np.linspace(0, ex.t_final, 2001)
     axes[0].step(t, ex.plant.damping(t), where="post", color=COLORS["muted"])
+    rate = f"{1e-3 / ex.dt:g} kHz"
+    if legend_ax is None:
+        axes[0].set_title(f"Fig. 6: numerical example; solid: sampled at {rate}, dashed: ideal law"
+                          "\n(damping profile: our assumption)")
+    else:                                   # slides: one short title over both columns
+        fig.suptitle(f"Fig. 6: sampled at {rate} (solid), ideal law (dashed)")
+        axes[0].set_title("damping profile: our assumption", loc="left")
     axes[0].set_ylabel("damping D (1/s)")
-    axes[0].set_title(f"Fig. 6: numerical example; solid: sampled at {1 / ex.dt:g} Hz, "
-                      "dashed: ideal law\n(damping profile: our assumption)")
     for a, c in zip(ex.alphas, (COLORS["main"], COLORS["second"])):
         res, ide = sampled[a], ideal[a]
         axes[1].plot(res.t, res.x[0], color=c, label=f"α = {a}: sampled, {res.n_events} impulses")
@@ -572,12 +588,19 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
     axes[1].set_ylabel("position x (m)")
     axes[2].set_ylabel("velocity ẋ (m/s)")
     axes[2].axvspan(*zoom, color=COLORS["region"], alpha=0.6, lw=0)
-    legend_outside(axes[1])
+    if legend_ax is None:
+        legend_outside(axes[1])
+    else:
+        legend_ax.legend(*axes[1].get_legend_handles_labels(), loc="center", frameon=False)
     axes[3].set_xlabel("time t (s)")
     axes[4].set_xlabel("time t (ms)")
     axes[4].set_ylabel("velocity ẋ (m/s)")
-    axes[4].set_title(f"(e) zoom of (c), shaded there: sampled law, {zoom[0] * 1e3:g}-{zoom[1] * 1e3:g} ms",
-                      loc="left")
+    window = f"{zoom[0] * 1e3:g}-{zoom[1] * 1e3:g} ms"
+    axes[4].set_title(f"(e) zoom of (c), shaded there: sampled law, {window}" if legend_ax is None
+                      else f"(e) zoom of (c), sampled law, {window}", loc="left")
+    if legend_ax is not None:               # slides: the short names, the panel letters say which is which
+        for ax, label in zip(axes, ("D (1/s)", "x (m)", "ẋ (m/s)", "Δẋ (m/s)", "ẋ (m/s)")):
+            ax.set_ylabel(label)
     for ax, letter in zip(axes, "abcd"):
         ax.text(0.995, 0.95, f"({letter})", transform=ax.transAxes, ha="right", va="top")
     return fig

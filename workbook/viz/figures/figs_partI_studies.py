@@ -286,8 +286,8 @@ def plot_pareto(studies, titles=None, axes=None):
     """
     studies = [studies] if hasattr(studies, "tuned") else list(studies)
     if axes is None:
-        fig, axes = new_figure(1, len(studies), figsize=(4.8 * len(studies), 4), squeeze=False)
-        axes = axes[0]
+        fig, axes = new_figure(len(studies), 1, figsize=(6.4, 4 * len(studies)), squeeze=False)
+        axes = axes[:, 0]
     else:
         fig = axes[0].figure
     for k, (study, ax) in enumerate(zip(studies, axes)):
@@ -306,7 +306,7 @@ def plot_pareto(studies, titles=None, axes=None):
         ax.set_xlabel(f"worst-case ∫|u| dt ({u['input']} s)")
         ax.set_ylabel("worst-case settling time (ms)")
         ax.set_title(titles[k] if titles else study.setup.name)
-        ax.legend()
+        legend_outside(ax)                  # the points fill every corner of a tuning grid
     return fig
 
 
