@@ -1,6 +1,6 @@
 """How long a student waits: input-to-image latency of every explorer control, in JupyterLab.
 
-Notebooks 12 and 13 are run in JupyterLab (headless Chromium, as in
+Notebooks 01, 12 and 13 (the three explorers) are run in JupyterLab (headless Chromium, as in
 ``test_browser.py``); then every control of the explorer is moved as a student
 moves it, and the time from the input event (``keydown`` of an arrow key on a
 focused slider handle, ``mouseup`` at the end of a drag, ``click`` on a toggle,
@@ -9,6 +9,11 @@ taken from the page's own clock (``performance.now``), so the driver's round
 trips do not count. Each control is measured idle and again with one of the
 two cores kept busy by a background process (a pure-Python loop started and
 stopped here).
+
+The notebooks' 3-D clips are paused before the controls are measured: headless
+Chromium here has no GPU and draws a playing clip's WebGL in software, which keeps
+a core busy (about +200 ms per update); the first slider is measured once with
+the clips still playing, for that row of the table.
 
 The test checks what a student needs: every move of every control updates the
 image (a move that changes nothing visible fails), and a re-design (Part II,
@@ -36,8 +41,9 @@ from test_browser import _close_notebook, _run_notebook, _wait_until_run  # noqa
 # The fixtures of test_browser.py (JupyterLab in a scratch folder, one Chromium page), used here as there.
 lab, page = test_browser.lab, test_browser.page
 
-#: Goals (ms) of issue 21 on this 2-core machine, idle; with one core busy each goal doubles.
-GOALS_MS = {"12": 150.0, "13 error": 300.0, "13 re-design": 1000.0}
+#: Goals (ms) on this 2-core machine, idle (the free-motion explorer of notebook 01 is a Part I
+#: explorer); with one core busy each goal doubles.
+GOALS_MS = {"01": 150.0, "12": 150.0, "13 error": 300.0, "13 re-design": 1000.0}
 #: Keyboard steps per slider handle (alternately right and left, so the value stays near its default).
 KEY_STEPS = 10
 #: Drags per slider handle (alternately right and left).
@@ -104,11 +110,11 @@ def _sliders(page, css):
     return out
 
 
-def _slider_latencies(page, css, label, handle, first_direction=1) -> dict:
-    """Keyboard steps and drags of one slider handle; the drags go ``first_direction`` first (±1).
+def _slider_latencies(page, css, label, handle, drags=DRAGS) -> dict:
+    """Keyboard steps and drags of one slider handle.
 
-    A drag moves the handle by :data:`DRAG_PX` and back, so that the lower handle of a range
-    slider never runs into the upper one (it goes left first, the upper one right first).
+    A drag moves the handle right by :data:`DRAG_PX` and back (the lower handle of the damping
+    range stays well below the upper one); every slider starts at least that far from its maximum.
     """
     handle.scroll_into_view_if_needed()
     keys = []
@@ -116,11 +122,11 @@ def _slider_latencies(page, css, label, handle, first_direction=1) -> dict:
         key = "ArrowRight" if k % 2 == 0 else "ArrowLeft"
         handle.focus()
         keys.append(_measure(page, css, "keydown", lambda: page.keyboard.press(key), f"{label}: {key}"))
-    drags = []
-    for k in range(DRAGS):
+    dragged = []
+    for k in range(drags):
         box = handle.bounding_box()
         x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-        dx = DRAG_PX * first_direction * (1 if k % 2 == 0 else -1)
+        dx = DRAG_PX * (1 if k % 2 == 0 else -1)
 
         def drag():
             page.mouse.move(x, y)
@@ -128,8 +134,8 @@ def _slider_latencies(page, css, label, handle, first_direction=1) -> dict:
             page.mouse.move(x + dx / 2, y, steps=3)
             page.mouse.move(x + dx, y, steps=3)
             page.mouse.up()
-        drags.append(_measure(page, css, "mouseup", drag, f"{label}: drag {dx:+d} px", settle_ms=300))
-    return {"key step": keys, "drag": drags}
+        dragged.append(_measure(page, css, "mouseup", drag, f"{label}: drag {dx:+d} px", settle_ms=300))
+    return {"key step": keys, "drag": dragged}
 
 
 def _toggle_latencies(page, css, options, rounds=3) -> list:
@@ -176,11 +182,17 @@ def _table(rows) -> str:
 _ROWS: list[dict] = []
 
 
+def _free_motion(page, load):
+    css = ".workbook-explorer-free-motion"
+    for label, handle in _sliders(page, css):
+        for move, times in _slider_latencies(page, css, label, handle).items():
+            _ROWS.append(_row("01", label, move, load, times, GOALS_MS["01"]))
+
+
 def _partI(page, load):
     css = ".workbook-explorer-partI"
     for label, handle in _sliders(page, css):
-        direction = -1 if label.endswith("(handle 1)") else 1
-        for move, times in _slider_latencies(page, css, label, handle, direction).items():
+        for move, times in _slider_latencies(page, css, label, handle).items():
             _ROWS.append(_row("12", label, move, load, times, GOALS_MS["12"]))
     _ROWS.append(_row("12", "simulation (exact / sampled)", "click", load,
                       _toggle_latencies(page, css, ["sampled", "exact"]), GOALS_MS["12"]))
@@ -228,20 +240,47 @@ def _partII(page, load):
                           [first], GOALS_MS["13 error"]))
 
 
+#: Per notebook: its name in the table, the explorer's CSS class and the goal of its sliders (ms).
+_PLAYING = {"01_free_motion_phase_plane.ipynb": ("01", ".workbook-explorer-free-motion", GOALS_MS["01"]),
+            "12_explorer_partI.ipynb": ("12", ".workbook-explorer-partI", GOALS_MS["12"]),
+            "13_explorer_partII.ipynb": ("13", ".workbook-explorer-partII", GOALS_MS["13 error"])}
+
+
+def _pause_clips(page) -> int:
+    """Pause the animation of every 3-D clip of the notebook; the number paused.
+
+    Headless Chromium here renders WebGL in software (no GPU): a playing clip keeps a core busy
+    drawing frames, which a student's browser does on its GPU. Paused, the clip shows its frame.
+    """
+    paused = 0
+    for frame in page.locator(".jp-OutputArea-output .workbook-meshcat iframe").all():
+        content = frame.element_handle().content_frame()
+        content.wait_for_function("() => window.viewer && viewer.animator", timeout=60_000)
+        content.evaluate("() => viewer.animator.pause()")
+        paused += 1
+    return paused
+
+
 def _run(page, notebook, body, load):
     try:
         _run_notebook(page, notebook)
         state = _wait_until_run(page)
         assert not state["errors"], f"{notebook}: error outputs {state['errors']}"
         page.wait_for_timeout(1000)
+        name, css, goal = _PLAYING[notebook]
+        label, handle = _sliders(page, css)[0]
+        playing = _slider_latencies(page, css, label, handle, drags=0)["key step"]
+        if _pause_clips(page):
+            _ROWS.append(_row(name, f"{label}, 3-D clips playing", "key step", load, playing, goal))
         body(page, load)
     finally:
         _close_notebook(page)
 
 
 @pytest.mark.parametrize("load", ["idle", "one core busy"])
-@pytest.mark.parametrize("notebook, body", [("12_explorer_partI.ipynb", _partI),
-                                            ("13_explorer_partII.ipynb", _partII)], ids=["12", "13"])
+@pytest.mark.parametrize("notebook, body", [("01_free_motion_phase_plane.ipynb", _free_motion),
+                                            ("12_explorer_partI.ipynb", _partI),
+                                            ("13_explorer_partII.ipynb", _partII)], ids=["01", "12", "13"])
 def test_every_control_updates_the_image_and_its_latency_is_recorded(page, notebook, body, load):
     """Every move of every control changes the image; the latency of each is recorded."""
     if load == "idle":

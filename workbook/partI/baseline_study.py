@@ -55,7 +55,7 @@ class Setup:
     impulse : dict
         ``{name: factory}`` of the impulse law (one per alpha).
     units : dict
-        Units of the metrics (``length``, ``input``).
+        Units of the metrics (``length``, ``input`` and ``input_integral``, the unit of ∫|u| dt).
     tune_plants : list of Plant
         The plants used for tuning (default all).
     """
@@ -97,7 +97,7 @@ def mass_setup(settings=None) -> Setup:
     impulse = {f"impulse, alpha = {a:g}": (lambda a=a: PulseModulator(
         SampledImpulseController(ex.law(a, "sampled"), ex.dt), u_max=u_max)) for a in ex.alphas}
     return Setup("damped mass (Sec. III)", plants, labels, lambda p: ex.x0, s.value("comparison_t_final"),
-                 ex.dt, ex.settle_band, fams, impulse, {"length": "m", "input": "m/s^2"}, list(plants))
+                 ex.dt, ex.settle_band, fams, impulse, {"length": "m", "input": "m/s^2", "input_integral": "m/s"}, list(plants))
 
 
 def axis_setup(settings=None, substeps: int | None = None) -> Setup:
@@ -131,7 +131,7 @@ def axis_setup(settings=None, substeps: int | None = None) -> Setup:
     impulse = {f"impulse, alpha = {p.alpha:g}": lambda: PulseModulatedController(p, p.v0)}
     x0 = p.x0_list[0]
     return Setup("virtual linear axis (Sec. IV)", plants, labels, lambda pl: pl.start_state(x0, p.v0),
-                 p.t_final, p.dt, p.backlash, fams, impulse, {"length": "mm", "input": "N m"}, plants[:2])
+                 p.t_final, p.dt, p.backlash, fams, impulse, {"length": "mm", "input": "N m", "input_integral": "N m s"}, plants[:2])
 
 
 @dataclass

@@ -47,18 +47,75 @@ def test_it_draws_the_lines_and_the_set_of_the_sliders():
 
 
 def test_moving_back_gives_the_image_of_a_new_explorer():
+    """Blitted over cached backgrounds, an image depends on the sliders only: pixel for pixel."""
     ex = FreeMotionExplorer()
     for change in (dict(D_range=(1.0, 100.0)), dict(x0=-1.0), dict(v0=40.0), dict(D_range=(50.0, 50.0)),
                    dict(x0=-0.3), dict(v0=20.0), dict(D_range=(20.0, 35.0))):
         ex.set(**change)
     fresh = FreeMotionExplorer()
     assert np.array_equal(_pixels(ex.image.value), _pixels(fresh.image.value))
+    other = FreeMotionExplorer(D_range=(2.0, 90.0), x0=-0.01, v0=0.5)   # the layout does not depend on the start
+    other.set(D_range=(20.0, 35.0), x0=-0.3, v0=20.0)
+    assert np.array_equal(_pixels(other.image.value), _pixels(fresh.image.value))
     ex.set(v0=10.0)
     assert not np.array_equal(_pixels(ex.image.value), _pixels(fresh.image.value))   # a change does show
 
 
+def test_the_image_is_the_figure_drawn_in_full():
+    """The blitted image (background + moving artists in z-order) is what a full draw of the figure gives."""
+    ex = FreeMotionExplorer()
+    for change in (dict(D_range=(10.0, 60.0)), dict(x0=-0.75), dict(v0=3.5)):
+        ex.set(**change)
+        ex.figure.canvas.draw()
+        full = np.asarray(ex.figure.canvas.buffer_rgba())[..., :3].astype(int)
+        assert np.array_equal(_pixels(ex.image.value), full), change
+
+
+def test_it_shows_what_plot_free_motion_draws():
+    """Lines, E_x and legend labels after moves equal those of a fresh Fig. 1 at the same setting."""
+    from matplotlib.figure import Figure
+
+    from workbook.partI import DampedMass
+    from workbook.viz.figures.figs_partI import plot_free_motion
+    ex = FreeMotionExplorer()
+    for D_range, x0, v0 in (((10.0, 60.0), -0.5, 12.5), ((50.5, 55.0), -0.01, 0.5), ((1.0, 1.0), -1.0, 40.0)):
+        ex.set(D_range=D_range, x0=x0, v0=v0)
+        ax = Figure().add_subplot()
+        plot_free_motion(DampedMass(D_range[0], *D_range), [x0, v0], ax=ax)
+        mine = ex.figure.axes[0]
+        assert len(mine.lines) == len(ax.lines)
+        for a, b in zip(mine.lines, ax.lines):
+            assert a.get_label() == b.get_label()
+            assert a.get_color() == b.get_color()
+            for u, w in ((a.get_xdata(), b.get_xdata()), (a.get_ydata(), b.get_ydata())):
+                assert np.asarray(u, float) == pytest.approx(np.asarray(w, float), rel=1e-12, abs=1e-12)
+        assert [t.get_text() for t in mine.get_legend().get_texts()] == \
+            [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_every_keyboard_step_changes_the_image():
+    """One step of any slider, also where the axes span most (x: 41 m, a step 0.01 m), changes the image."""
+    ex = FreeMotionExplorer()
+    starts = (dict(D_range=(1.0, 1.0), x0=-1.0, v0=40.0), dict(D_range=(99.5, 100.0), x0=-0.02, v0=0.5),
+              dict(D_range=(1.0, 100.0), x0=-0.5, v0=39.5), dict(D_range=(20.0, 35.0), x0=-0.3, v0=20.0))
+    for start in starts:
+        for name, slider in ex.sliders.items():
+            ends = [(start[name][0] + d, start[name][1]) for d in (-slider.step, slider.step)] + \
+                   [(start[name][0], start[name][1] + d) for d in (-slider.step, slider.step)] \
+                if name == "D_range" else [start[name] - slider.step, start[name] + slider.step]
+            for end in ends:
+                vals = end if name == "D_range" else (end,)
+                if not all(slider.min <= v <= slider.max for v in vals) or (name == "D_range" and end[0] > end[1]):
+                    continue
+                ex.set(**start)
+                before = _pixels(ex.image.value)
+                ex.set(**{name: end})
+                assert not np.array_equal(_pixels(ex.image.value), before), (start, name, end)
+
+
 def test_text_is_at_least_10_px_as_shown():
-    """Every text's height as shown: pt * dpi / 72 * shown width / figure width (px)."""
+    """Every text's height as shown: pt * dpi / 72 * shown width / figure width (px), also with the widest labels."""
+    from workbook.viz.figures.legibility import check_figure
     ex = FreeMotionExplorer()
     fig = ex.figure
     shown_width = float(ex.image.layout.width.removesuffix("px"))
@@ -70,6 +127,12 @@ def test_text_is_at_least_10_px_as_shown():
     assert len(texts) > 10
     smallest = min(t.get_fontsize() * scale for t in texts)
     assert smallest >= 10, f"smallest text {smallest:.1f} px as shown"
+    for setting in (dict(), dict(D_range=(50.5, 99.5), x0=-0.01, v0=0.5), dict(D_range=(1.0, 1.5), x0=-1.0, v0=40.0)):
+        ex.set(**setting)
+        assert check_figure(fig, display_width_px=shown_width) == [], setting
+        renderer = fig.canvas.get_renderer()
+        for box in (ax.get_legend().get_window_extent(renderer), ax.get_tightbbox(renderer)):
+            assert 0 <= box.x0 and box.x1 <= fig.bbox.x1 and 0 <= box.y0 and box.y1 <= fig.bbox.y1, setting
 
 
 def test_sliders_update_on_release_and_hold_the_exercise_answer():

@@ -303,7 +303,7 @@ def plot_pareto(studies, titles=None, axes=None):
         ax.set_xscale("log")
         ax.set_yscale("log")
         u = study.setup.units
-        ax.set_xlabel(f"worst-case ∫|u| dt ({u['input']} s)")
+        ax.set_xlabel(f"worst-case ∫|u| dt ({u['input_integral']})")
         ax.set_ylabel("worst-case settling time (ms)")
         ax.set_title(titles[k] if titles else study.setup.name)
         legend_outside(ax)                  # the points fill every corner of a tuning grid

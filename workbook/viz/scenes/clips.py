@@ -38,7 +38,14 @@ from ...core.files import atomic_write
 from .meshcat_server import ENV_VAR, MeshcatServer, import_meshcat
 from ...core.errors import ParameterError
 
-__all__ = ["MODES", "display_choice", "display_mode", "Recorder", "Clip", "show", "live_servers", "stop_live_clips"]
+__all__ = ["REPEATS", "MODES", "display_choice", "display_mode", "Recorder", "Clip", "show", "live_servers", "stop_live_clips"]
+
+#: How often a clip plays its animation before it stops on its last frame (meshcat's ``repetitions``).
+#: A clip looping for ever keeps the browser drawing frames; where WebGL has no GPU (headless
+#: Chromium, some remote desktops and virtual machines) that costs a core and made every explorer
+#: update of notebooks 12 and 13 about 200 ms slower (tests/student_view/test_explorer_latency.py).
+#: The viewer's "Animations" controls replay it.
+REPEATS = 3
 
 #: The display modes.
 MODES = ("live", "static")

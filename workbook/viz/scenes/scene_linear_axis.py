@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clips import Clip
+from .clips import REPEATS, Clip
 from .geometry import (hex_color, translation, text_label, setup_view, scene_args, new_recording, visibility_keyframes, LANE_COLORS, TURN_Y_TO_X)
 from ..figures.style import COLORS
 from ...core.errors import ParameterError
@@ -91,7 +91,7 @@ def linear_axis_scene(results, labels=None, slowdown: float = 10.0, fps: int = 3
             lo, hi = idx, np.r_[idx[1:], len(res.u) - 1] + 1
             on = (c[np.minimum(hi, len(res.u))] - c[np.maximum(lo, 0)]) > 0
             visibility_keyframes(anim, lane[f"pulse_{sign}"], on, n_frames)
-    vis.set_animation(anim, play=True, repetitions=1000)
+    vis.set_animation(anim, play=True, repetitions=REPEATS)
     title = title or ("Linear axis (virtual): nut = motor side, carriage = load side drawn with the backlash gap "
                       f"magnified {gap_magnification:g}x; motor block lit during pulses ("
                       + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")

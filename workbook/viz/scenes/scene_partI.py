@@ -8,7 +8,7 @@ import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
 from ...core.result import TimeResponse
-from .clips import Clip
+from .clips import REPEATS, Clip
 from ...core.validate import check_positive
 from .geometry import (hex_color, translation, text_label, setup_view, segment_material, polyline, show_at, scene_args, new_recording, visibility_keyframes, LANE_COLORS)
 from ..figures.style import COLORS
@@ -207,7 +207,7 @@ def partI_scene(results, labels=None, t_end: float | None = None, slowdown: floa
         _phase_path(mc, anim, lane, t, xv, t_frames, n_frames, col, sc)
         halo_frames = _impulse_arrows(mc, anim, lane, events, t_end, t_frames, n_frames, fps, sc)
         _follow(anim, lane, t, xv, t_frames, n_frames, halo_frames, sc)
-    vis.set_animation(anim, play=True, repetitions=1000)
+    vis.set_animation(anim, play=True, repetitions=REPEATS)
     title = title or ("Part I: mass on a rail under impulse-based feedback, phase plane above ("
                       + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")
     return Clip(name, title, rec, n_frames / fps)

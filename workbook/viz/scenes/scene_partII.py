@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .clips import Clip
+from .clips import REPEATS, Clip
 from ...core.validate import check_positive
 from .geometry import (hex_color, translation, text_label, setup_view, scene_args, new_recording, visibility_keyframes, LANE_COLORS, TURN_Y_TO_X)
 from ..figures.style import COLORS
@@ -108,7 +108,7 @@ def partII_scene(results, labels=None, slowdown: float = 4.0, fps: int = 30,
                                  @ translation(0, 0, 0.4))
         stuck = np.asarray(modes) == 0
         visibility_keyframes(anim, lane["brake/lit"], stuck, n_frames)
-    vis.set_animation(anim, play=True, repetitions=1000)
+    vis.set_animation(anim, play=True, repetitions=REPEATS)
     title = title or ("Part II: two disks on a torsional spring, brake on disk 1 lit light blue while stuck ("
                       + ", ".join(labels) + f"; {t_end:g} s simulated, played {slowdown:g}x slower)")
     return Clip(name, title, rec, n_frames / fps)
