@@ -40,7 +40,7 @@ from ...core.validate import check_finite_array
 from ...partI import DampedMass
 from ..figures.style import STYLE
 from .explorer_figure import explorer_figure, render_png
-from .explorer_partI import _check_on_slider
+from .sliders import check_on_control, set_controls
 from .limits import sticky_limits
 
 __all__ = ["FreeMotionExplorer"]
@@ -121,7 +121,7 @@ class FreeMotionExplorer:
             "v0": w.FloatSlider(value=v0, min=0.5, max=40.0, step=0.5, description="v0 (m/s)", **wide),
         }
         for name, value in dict(D_range=D_range, x0=x0, v0=v0).items():   # refuse, do not clamp
-            self._check(name, value)
+            self._check(name, self.sliders[name], value)
         self.image = w.Image(format="png", layout=w.Layout(width=f"{self.WIDTH_PX}px"))
         self.figure = explorer_figure(self.FIGSIZE, self.DPI)
         self._ax = self.figure.add_subplot()
@@ -133,9 +133,10 @@ class FreeMotionExplorer:
         self.widget = w.VBox(list(self.sliders.values()) + [self.image])
         self.widget.add_class("workbook-explorer-free-motion")
 
-    def _check(self, name: str, value) -> None:
-        """Raise unless ``value`` lies on the slider ``name`` (and a damping range is ordered)."""
-        _check_on_slider(name, self.sliders[name], value)
+    @staticmethod
+    def _check(name: str, slider, value) -> None:
+        """Raise unless ``value`` lies on ``slider`` (and a damping range is ordered)."""
+        check_on_control(name, slider, value)
         if name == "D_range" and value[0] > value[1]:
             raise ParameterError(f"D_range must satisfy D_min <= D_max, got {tuple(value)}")
 
@@ -233,13 +234,7 @@ class FreeMotionExplorer:
             If a name is not a slider, or a value lies off its slider's range
             (nothing is clamped silently).
         """
-        unknown = set(params) - set(self.sliders)
-        if unknown:
-            raise ParameterError(f"parameters must be among {sorted(self.sliders)}, got {sorted(unknown)}")
-        for name, value in params.items():
-            self._check(name, value)
-        for name, value in params.items():
-            self.sliders[name].value = value
+        set_controls(self.sliders, params, check=self._check)
         return self.last_redraw_s
 
     def update(self) -> float:

@@ -50,6 +50,7 @@ from ...partI import beta_for_cycle_ratio, beta_interval, example_run
 from ...partI.example import RUN_KINDS
 from ...partI.ideal import TERMINATIONS
 from ..figures.style import COLORS, STYLE
+from .sliders import check_on_control, set_controls
 from .explorer_figure import explorer_figure, freeze_layout, panel_cells, redraw_cells, render_png
 from .limits import nice_step, sticky_limits
 
@@ -59,19 +60,6 @@ __all__ = ["PartIExplorer", "termination_text"]
 ISO_LEVELS = (0.1, 0.25, 0.5, 0.75)
 #: The fixed range of the log-scale panel (m): the dead band slider's range and the largest excursions.
 LOG_RANGE = (1e-8, 1e2)
-
-
-def _check_on_slider(name: str, slider, value) -> None:
-    """Raise if ``value`` lies outside the slider's range (a widget would clamp it silently)."""
-    base = getattr(slider, "base", None)
-    lo, hi = (base ** slider.min, base ** slider.max) if base else (slider.min, slider.max)
-    vals = value if isinstance(value, (tuple, list)) else (value,)
-    for v in vals:
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v):
-            raise ParameterError(f"{name} must be a finite number, got {v!r}")
-        tol = 1e-9 * max(abs(lo), abs(hi))      # a negative bound (x, v) needs an absolute tolerance
-        if not lo - tol <= v <= hi + tol:
-            raise ParameterError(f"{name} must lie on its slider, in [{lo:g}, {hi:g}], got {v}")
 
 
 def termination_text(result, v_stop: float, x_deadband: float) -> str:
@@ -198,7 +186,7 @@ class PartIExplorer:
         requested = dict(alpha=alpha, beta=beta, D=tuple(D_range), x=x0[0], v=x0[1], v_stop=v_stop,
                          x_deadband=max(x_deadband, 1e-6))
         for name, value in requested.items():           # a widget clamps silently: refuse instead
-            _check_on_slider(name, self.sliders[name], value)
+            check_on_control(name, self.sliders[name], value)
         self.info = w.HTML()
         self.image = w.Image(format="png", layout=w.Layout(width=f"{self.WIDTH_PX}px"))
         for s in self.sliders.values():
@@ -453,13 +441,7 @@ class PartIExplorer:
             If a name is not a slider, or a value lies outside its slider's range
             (nothing is clamped silently).
         """
-        unknown = set(params) - set(self.sliders)
-        if unknown:
-            raise ParameterError(f"parameters must be among {sorted(self.sliders)}, got {sorted(unknown)}")
-        for k, v in params.items():
-            if k != "kind":
-                _check_on_slider(k, self.sliders[k], v)
-            self.sliders[k].value = v
+        set_controls(self.sliders, params)
         return self.last_redraw_s
 
     def _move_artists(self, r) -> tuple:
