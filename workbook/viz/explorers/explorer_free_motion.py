@@ -51,14 +51,10 @@ _DEFAULT = ((20.0, 35.0), -0.3, 20.0)
 _WIDEST_NUMBERS = (-0.000888, -0.000444, -8.88e-18)
 
 
-def _damping_label(D: float) -> str:
-    """The legend label of the first and last trajectory (as ``plot_free_motion`` writes it)."""
-    return f"D = {D:.3g} 1/s"
-
-
-def _rest_label(lo: float, hi: float) -> str:
-    """The legend label of the set ``E_x`` (as ``plot_free_motion`` writes it)."""
-    return f"equilibria $E_x$ = [{lo:.3g}, {hi:.3g}] m"
+def _fig1():
+    """:mod:`workbook.viz.figures.figs_partI` (Fig. 1 and its legend labels), imported when first drawn."""
+    from ..figures import figs_partI
+    return figs_partI
 
 
 def _slider_values(slider) -> np.ndarray:
@@ -144,11 +140,10 @@ class FreeMotionExplorer:
         """Draw Fig. 1 once, find its artists, freeze the layout for the widest labels, animate the lines."""
         import matplotlib
 
-        from ..figures.figs_partI import plot_free_motion
         ax = self._ax
         state = [self.sliders["x0"].value, self.sliders["v0"].value]
         with matplotlib.rc_context(STYLE):
-            plot = plot_free_motion(self._plant(self.sliders["D_range"].value), state, ax=ax)
+            plot = _fig1().plot_free_motion(self._plant(self.sliders["D_range"].value), state, ax=ax)
         lines = [a for a in plot.artists if a in ax.lines]
         self._trajectories = [ln for ln in lines if len(ln.get_xdata()) > 2]
         self._rest = next(ln for ln in lines if "E_x" in ln.get_label())
@@ -171,9 +166,9 @@ class FreeMotionExplorer:
         renderer = fig.canvas.get_renderer()
         ends = (self._trajectories[0], self._trajectories[-1])
         widest_D = self._widest(self._legend_text[ends[0]], renderer,
-                                [_damping_label(D) for D in _slider_values(self.sliders["D_range"])])
+                                [_fig1().damping_label(D) for D in _slider_values(self.sliders["D_range"])])
         widest_rest = self._widest(self._legend_text[self._rest], renderer,
-                                   [_rest_label(a, b) for a in _WIDEST_NUMBERS for b in _WIDEST_NUMBERS])
+                                   [_fig1().rest_set_label(a, b) for a in _WIDEST_NUMBERS for b in _WIDEST_NUMBERS])
         for line in ends:
             self._legend_text[line].set_text(widest_D)
         self._legend_text[self._rest].set_text(widest_rest)
@@ -256,10 +251,10 @@ class FreeMotionExplorer:
         for i, (line, D) in enumerate(zip(self._trajectories, np.linspace(*D_range, n))):
             line.set_data(*plant.free_motion(state, decay / D, D))
             if i in (0, n - 1):
-                self._label(line, _damping_label(D))
+                self._label(line, _fig1().damping_label(D))
         lo, hi = plant.equilibrium_set(state)
         self._rest.set_data([lo, hi], [0.0, 0.0])
-        self._label(self._rest, _rest_label(lo, hi))
+        self._label(self._rest, _fig1().rest_set_label(lo, hi))
         self._start.set_data([state[0]], [state[1]])
         with matplotlib.rc_context(STYLE):
             background = self._background(self._limits(D_range, *state))

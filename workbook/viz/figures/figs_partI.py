@@ -30,7 +30,7 @@ from .registry import register
 from .style import COLORS, STYLES, active_style, figure_function, legend_outside, new_figure
 
 __all__ = [
-    "plot_phase", "plot_time_response", "plot_impulses", "plot_free_motion",
+    "plot_phase", "plot_time_response", "plot_impulses", "plot_free_motion", "damping_label", "rest_set_label",
     "plot_design_region", "plot_jump_map", "fig01", "fig02", "fig03", "fig04", "fig05",
     "fig06", "design_region", "threshold_effect", "plot_regimes", "fig_regimes", "plot_ideal_vs_sampled",
     "fig_ideal_vs_sampled",
@@ -156,6 +156,36 @@ def plot_impulses(result, ax=None, label=None, color=None, offset: float = 0.0):
     return fig
 
 
+def damping_label(D: float) -> str:
+    """The legend label of a free-motion trajectory at damping ``D`` (Fig. 1 and its explorer).
+
+    Parameters
+    ----------
+    D : float
+        Damping (1/s).
+
+    Returns
+    -------
+    str
+    """
+    return f"D = {D:.3g} 1/s"
+
+
+def rest_set_label(lo: float, hi: float) -> str:
+    """The legend label of the set ``E_x`` of rest positions ``[lo, hi]`` (m) (Fig. 1 and its explorer).
+
+    Parameters
+    ----------
+    lo, hi : float
+        Ends of the set (m).
+
+    Returns
+    -------
+    str
+    """
+    return f"equilibria $E_x$ = [{lo:.3g}, {hi:.3g}] m"
+
+
 @figure_function
 def plot_free_motion(plant: DampedMass, x0, n_traj: int = 7, ax=None):
     """Fig. 1: free-motion trajectories for constant D in [D_min, D_max] and the set E_x.
@@ -187,10 +217,10 @@ def plot_free_motion(plant: DampedMass, x0, n_traj: int = 7, ax=None):
         x_end = x0[0] + x0[1] / D
         xs = np.linspace(x0[0], x_end, 50)
         ax.plot(xs, x0[1] - D * (xs - x0[0]), color=cmap(i / max(n_traj - 1, 1)),
-                label=f"D = {D:.3g} 1/s" if i in (0, n_traj - 1) else None)
+                label=damping_label(D) if i in (0, n_traj - 1) else None)
     lo, hi = plant.equilibrium_set(x0)
     ax.plot([lo, hi], [0, 0], color=COLORS["second"], lw=5, alpha=0.6, solid_capstyle="butt",
-            label=f"equilibria $E_x$ = [{lo:.3g}, {hi:.3g}] m")
+            label=rest_set_label(lo, hi))
     ax.plot(*x0, "ko", ms=4, label="initial state")
     ax.plot(0, 0, "k*", ms=8, label="target (0, 0)")
     ax.axhline(0, color="k", lw=0.6)
