@@ -157,7 +157,9 @@ def load_two_mass(source="two_mass") -> TwoMassParameters:
     ----------
     source : str or Path
         Data-set name (default ``"two_mass"``, Table I with our reading) or a
-        JSON file in the same schema (see :func:`workbook.core.params.load_parameters`).
+        JSON file in the same schema (see :func:`workbook.core.params.load_parameters`): each
+        value is converted from its stated unit (e.g. ``"T"`` in ``"ms"``, ``"J1"`` in ``"g cm^2"``,
+        ``"x_f"`` in ``"deg"``) to the package's (s, kg m^2, rad, ...; :mod:`workbook.core.units`).
 
     Returns
     -------
@@ -167,9 +169,10 @@ def load_two_mass(source="two_mass") -> TwoMassParameters:
     ------
     ParameterError
         If the file is missing or not JSON, or a field is missing,
-        non-numeric, negative or outside its range (the message names it).
+        non-numeric, negative or outside its range, or has a unit not in the
+        table or of another quantity (the message names it).
     """
-    ps = load_parameters(source, required=_PARAM_FIELDS)
+    ps = load_parameters(source, required=_PARAM_FIELDS, schema="two_mass")
     vals = {name: ps.value(name) for name in _PARAM_FIELDS + ("T_realtime", "eps_velocity") if name in ps}
     for name, v in vals.items():
         if not isinstance(v, (int, float)):

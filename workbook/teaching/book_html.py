@@ -14,6 +14,7 @@ sentence of the Markdown cell above it.
 """
 from __future__ import annotations
 
+import filecmp
 import re
 import shutil
 import subprocess
@@ -268,7 +269,7 @@ def install_mathjax(out) -> int:
         root = src / name
         for f in [root] if root.is_file() else sorted(p for p in root.rglob("*") if p.is_file()):
             target = dest / f.relative_to(src)
-            if target.is_file() and target.stat().st_size == f.stat().st_size:
+            if target.is_file() and filecmp.cmp(target, f, shallow=False):   # same content, not just size
                 continue
             target.parent.mkdir(parents=True, exist_ok=True)
             atomic_write(target, f.read_bytes())

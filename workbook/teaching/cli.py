@@ -15,6 +15,11 @@ Every error of the package (:class:`~workbook.core.errors.WorkbookError`),
 an unwritable output, Ctrl-C and a closed pipe end in a one-line message on
 stderr and a non-zero exit code: 1 for errors, 2 for bad arguments (argparse),
 130 for Ctrl-C.
+
+Every output is checked before any computation (:mod:`workbook.core.files`): the folder of
+``lp --out`` (the CSV and its sidecar), ``reproduce --json``, ``figures``/``animations``/``book --out``
+and ``course --dir`` must exist or be creatable and be writable, and no file to be written may be a
+folder, a symbolic link, a FIFO, a device, a socket or read-only. Every file is then written atomically.
 """
 from __future__ import annotations
 
@@ -59,18 +64,15 @@ def _names(text: str, option: str) -> list[str] | None:
     return names
 
 
-def _out_dir(path: str) -> Path:
-    """An output folder that exists or can be created (checked before any work)."""
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise ParameterError(f"--out {path!r} is an existing file; give a folder")
-    p.mkdir(parents=True, exist_ok=True)
-    probe = p / ".workbook-write-test"
-    try:
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as exc:
-        raise ParameterError(f"--out {path!r} is not writable: {exc.strerror}") from None
+def _out_dir(path: str, files=(), option: str = "--out") -> Path:
+    """An output folder that exists or can be created, and the files to be written in it (checked before any work).
+
+    Every file name is refused before the computation if it is a folder, a symbolic link, a FIFO, a device,
+    a socket or read-only (:func:`workbook.core.files.check_output_paths`).
+    """
+    from ..core.files import check_output_dir, check_output_paths
+    p = check_output_dir(path, option)
+    check_output_paths([p / f for f in files], option)
     return p
 
 
@@ -83,11 +85,13 @@ def _cmd_figures(args) -> int:
     if args.list:
         print(figure_table(fmt=formats[0]))
         return 0
+    keys_all = list(keys)                        # check_export resolved None to every registered key
     if args.thumbnails:
-        paths = export_thumbnails(_out_dir(args.thumbnails), keys=keys)
+        paths = export_thumbnails(_out_dir(args.thumbnails, [f"{k}.png" for k in keys_all], "--thumbnails"),
+                                  keys=keys)
         print(f"wrote {len(paths)} thumbnails to {args.thumbnails}")
         return 0
-    out = _out_dir(args.out or "figures")
+    out = _out_dir(args.out or "figures", [f"{k}.{fmt}" for k in keys_all for fmt in formats])
     paths = export(out, formats=formats, keys=keys, style=style, dpi=dpi)
     print(f"wrote {len(paths)} files to {out}")
     return 0
@@ -96,22 +100,25 @@ def _cmd_figures(args) -> int:
 def _cmd_animations(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
-    from ..viz.scenes.clip_registry import export_clips
-    out = _out_dir(args.out)
-    paths = export_clips(out, names=_names(args.only, "--only"))
+    from ..core.validate import check_names
+    from ..viz.scenes.clip_registry import CLIPS, export_clips
+    names = _names(args.only, "--only")
+    names = list(CLIPS) if names is None else check_names(names, CLIPS, "--only")
+    out = _out_dir(args.out, [f"{n}.html" for n in names])
+    paths = export_clips(out, names=names)
     print(f"wrote {len(paths)} clips to {args.out}")
     return 0
 
 
 def _cmd_book(args) -> int:
-    from .book import BookBuildError, build_book, list_notebooks
+    from .book import _TIMES, BookBuildError, build_book, list_notebooks
     nbs = list_notebooks()
     prefixes = _names(args.only, "--only")
     if prefixes:
         nbs = [p for p in nbs if any(p.name.startswith(x) for x in prefixes)]
         if not nbs:
             raise ParameterError(f"--only matched no notebook (prefixes {prefixes})")
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, ["index.html", _TIMES] + [p.stem + ".html" for p in nbs])
     try:
         pages = build_book(out, notebooks=nbs, timeout=args.timeout, workers=args.workers,
                            notebook_timeout=args.notebook_timeout)
@@ -136,6 +143,7 @@ def _cmd_course(args) -> int:
     from .course import COURSE_DIR, build_sources
     if not args.build:
         raise ParameterError("course: nothing to do; --build writes the nbgrader source notebooks")
+    _out_dir(Path(args.dir or COURSE_DIR) / "source", option="--dir")
     built = build_sources(args.dir or COURSE_DIR, _names(args.only, "--only"))
     for path, ids in built["written"].items():
         print(f"{path}: exercises {', '.join(ids)}")
@@ -169,9 +177,8 @@ def _cmd_reproduce(args) -> int:
                                                     if problems else "all agree within their precision"))
         return 1 if problems else 0
     if args.json and args.json != "-":
-        target = Path(args.json)
-        if target.is_dir() or not target.parent.is_dir():
-            raise ParameterError(f"--json {args.json!r} must be a file in an existing folder")
+        from ..core.files import check_output_path
+        check_output_path(args.json, "--json")            # before the computation
     only = _names(args.only, "--only")
     records = report(only=only, progress=lambda n: print(f"computing {n} ...", file=sys.stderr, flush=True))
     if args.json == "-":
@@ -190,21 +197,11 @@ def _cmd_lp(args) -> int:
     from ..partII.lp.formulation import input_floor
     params = load_two_mass(args.params or "two_mass")
     T = args.T if args.T is not None else params.T
+    from ..partII.lp.profile_csv import check_profile_output
     to_stdout = args.out == "-"
     out = Path(args.out)
     if not to_stdout:
-        if out.is_dir():
-            raise ParameterError(f"--out {args.out!r} is a directory; give a file name")
-        if not out.parent.is_dir():
-            raise ParameterError(f"--out: folder {str(out.parent)!r} does not exist")
-        probe = out.parent / f".{out.name}.workbook-write-test"        # checked before the solve
-        try:
-            probe.write_bytes(b"")
-            probe.unlink()
-            if out.exists() and not os.access(out, os.W_OK):
-                raise PermissionError(13, "Permission denied")
-        except OSError as exc:
-            raise ParameterError(f"--out {args.out!r} is not writable: {exc.strerror}") from None
+        check_profile_output(out, "--out")        # the CSV and its sidecar, before the solve
     if args.coarse_T is not None and args.coarse_T <= T:
         raise ParameterError(f"--coarse-T must be larger than --T = {T:g} s, got {args.coarse_T:g}")
     solvers = FAST_SOLVERS if args.fast else DEFAULT_SOLVERS

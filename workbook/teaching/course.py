@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..core.errors import ParameterError
+from ..core.files import atomic_write, check_output_dir
 from .book import NOTEBOOK_DIR
 
 __all__ = ["COURSE_DIR", "REVEAL_TAG", "Solution", "load_solutions", "load_course_settings", "assignment_name",
@@ -299,6 +300,12 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=
     dict
         ``{"written": {path: [exercise ids]}, "problems": {notebook: message}}``: a notebook whose
         answer cells do not match its registered exercises is skipped and named in ``problems``.
+
+    Notes
+    -----
+    Every notebook is written atomically (:func:`workbook.core.files.atomic_write`): a full disk or a
+    kill leaves the previous source notebook intact, a new file gets the umask's permissions, and a
+    target that is a symbolic link (or an assignment folder that leads out of ``course_dir``) is refused.
     """
     import nbformat
 
@@ -326,7 +333,11 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=
             problems[stem] = str(exc)
             continue
         path = course / "source" / assignment_name(stem) / f"{stem}.ipynb"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        nbformat.write(out, path)
+        check_output_dir(path.parent)
+        if not path.parent.resolve().is_relative_to(course.resolve()):
+            raise ParameterError(f"{path.parent} leads out of the course folder {course} (a symbolic link?); "
+                                 "the course kit is written only inside it")
+        text = nbformat.writes(out)
+        atomic_write(path, text if text.endswith("\n") else text + "\n")     # as nbformat.write, but atomic
         written[path] = sorted(e.id for e in by_nb[stem])
     return {"written": written, "problems": problems}

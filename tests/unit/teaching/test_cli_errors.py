@@ -29,7 +29,7 @@ def test_help_lists_every_subcommand_with_one_line():
     (["figures", "--out", "{file}"], "is an existing file"),
     (["animations", "--out", "{file}"], "is an existing file"),
     (["book", "--out", "{file}"], "is an existing file"),
-    (["lp", "--out", "{tmp}"], "is a directory"),
+    (["lp", "--out", "{tmp}"], "is a folder"),
     (["lp", "--out", "{tmp}/no/such/folder/x.csv"], "does not exist"),
     (["lp", "--params", "{tmp}/none.json", "--out", "{tmp}/x.csv"], "not found"),
     (["figures", "--out", "{tmp}", "--only", "nope"], "figure keys must be one of"),
