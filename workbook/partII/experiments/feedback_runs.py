@@ -19,7 +19,7 @@ from .feedback import PulseFeedback, PulseLoop
 from ..params import TwoMassParameters
 from ..exact.timestepping import residual_vibration
 from ..exact.stickslip import simulate_stickslip
-from .testbed import RunPlant, Variation, draw_run
+from .testbed import ENCODER_RESOLUTION, RunPlant, Variation, draw_run
 
 __all__ = ["CorrectedRun", "corrected_run", "FeedbackStudy", "feedback_experiments"]
 
@@ -193,13 +193,42 @@ class FeedbackStudy:
     def summary(self) -> dict:
         """Spreads (max - min, rad), their ratio, pulses, extra time (s), effort (N m s), residual (rad), statuses.
 
+        The closed-loop spread is set by the band, not by the open loop: a run
+        ends *in band* when its encoder reading (floored to the resolution
+        ``q``, :data:`~workbook.partII.experiments.testbed.ENCODER_RESOLUTION`)
+        is within ``band`` of the target, so its true error lies in
+        ``[-band, band + q)``. If every run ends in band,
+        ``closed_spread < 2 band + q`` and the spread ratio is
+
+        ``spread_ratio = closed_spread / open_spread = c * 2 band / open_spread``,
+        ``c = closed_spread / (2 band) < 1 + q / (2 band)``,
+
+        ``c`` being how much of the band the runs fill. The open-loop spread
+        divided by twice the band, ``open_spread / (2 band)``, is therefore
+        about the *reduction factor* ``1 / spread_ratio`` (up to ``c``), not the
+        ratio itself.
+
         Returns
         -------
         dict
+            ``open_spread``, ``closed_spread`` (rad), ``spread_ratio``;
+            ``band`` (rad), ``band_ratio = 2 band / open_spread``,
+            ``band_fill = closed_spread / (2 band)`` (the ``c`` above),
+            ``spread_bound = (2 band + q) / open_spread`` (valid when
+            ``all_in_band``), ``all_in_band``; ``pulses_mean``, ``pulses_max``,
+            ``t_done_mean``, ``t_done_max`` (s), ``effort_mean``,
+            ``effort_profile`` (N m s), ``within_band`` (fraction of runs with
+            ``|error| <= band``), ``residual_open_mean``, ``residual_mean``
+            (rad) and ``statuses`` (count per status).
         """
         eo, ec = self.open_errors, self.final_errors
-        return {"open_spread": float(np.ptp(eo)), "closed_spread": float(np.ptp(ec)),
-                "spread_ratio": float(np.ptp(ec) / np.ptp(eo)) if np.ptp(eo) > 0 else math.nan,
+        band, po = self.feedback.band, float(np.ptp(eo))
+        return {"open_spread": po, "closed_spread": float(np.ptp(ec)),
+                "spread_ratio": float(np.ptp(ec) / po) if po > 0 else math.nan,
+                "band": band, "band_ratio": 2 * band / po if po > 0 else math.nan,
+                "band_fill": float(np.ptp(ec) / (2 * band)),
+                "spread_bound": (2 * band + ENCODER_RESOLUTION) / po if po > 0 else math.nan,
+                "all_in_band": all(r.status == "in band" for r in self.runs),
                 "pulses_mean": float(np.mean([len(r.pulses) for r in self.runs])),
                 "pulses_max": int(max(len(r.pulses) for r in self.runs)),
                 "t_done_mean": float(np.mean([r.t_done for r in self.runs])),
@@ -227,7 +256,8 @@ def feedback_experiments(params: TwoMassParameters, u, T: float, n_runs: int = 2
     n_runs : int
         Number of runs.
     seed : int
-        Seed of the series (run ``i`` uses ``[seed, i]``).
+        Seed of the testbed (run ``i`` uses ``[seed, i]``; one stiffness for all runs,
+        :func:`~workbook.partII.experiments.testbed.shared_stiffness`).
     feedback : PulseFeedback, optional
     variation : Variation, optional
         Default :class:`~workbook.partII.experiments.testbed.Variation`.

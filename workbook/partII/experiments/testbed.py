@@ -14,17 +14,27 @@ assumption** (the paper names the causes, not their size), see
   constant per input sample, evaluated at the true state** at the start of
   the sample (an approximation: the friction does not change during one
   5 ms sample);
-* stiffness error ``k (1 + e_k)``;
 * timing jitter of the real-time loop: each held sample lasts
-  ``T (1 + delta_i)`` instead of ``T``.
+  ``T (1 + delta_i)`` instead of ``T``;
+* stiffness error ``k (1 + e_k)``, drawn **once per testbed** (per seed), not
+  per run: the torsional spring is one part, the same in all 25 experiments, so its error
+  is a bias of the whole series. Friction level, warpage phase and timing
+  vary from run to run (temperature, lubricant film, where the disk starts,
+  the real-time loop), so they are drawn per run.
+
+A stiffness bias shifts every run of a testbed together: it adds nothing to
+the scatter *within* a testbed and shows only *between* testbeds (seeds),
+see :func:`~workbook.partII.experiments.testbed_study.scatter_sources`.
 
 States are logged at the end of every loop sample (plotted at the nominal
 ``k T``). A run without warpage and jitter is one call of the simulator, as
 in :func:`~workbook.partII.verify_profile`.
 
-:class:`Variation` holds the assumed run-to-run distributions; :func:`draw_run`
-draws run ``index`` of a series from the seed ``[seed, index]`` into a
-:class:`RunDraw`; :func:`virtual_run` simulates it.
+:class:`Variation` holds the assumed distributions; :func:`shared_stiffness`
+draws the stiffness of the testbed of ``seed`` (a stream of its own);
+:func:`draw_run` draws run ``index`` of the series from the seed
+``[seed, index]`` into a :class:`RunDraw` (with the testbed's stiffness);
+:func:`virtual_run` simulates it.
 """
 from __future__ import annotations
 
@@ -39,7 +49,7 @@ from ..params import TwoMassParameters, perturbed_plant, rest_target
 from ..exact.stickslip import simulate_stickslip
 
 __all__ = ["ENCODER_RESOLUTION", "JITTER_POOL", "Variation", "RunDraw", "VirtualRun", "Experiments",
-           "draw_run", "RunPlant", "virtual_run", "virtual_experiments"]
+           "shared_stiffness", "draw_run", "RunPlant", "virtual_run", "virtual_experiments"]
 
 #: Jitter samples drawn per run (shared by all designs: common random numbers).
 JITTER_POOL = 4096
@@ -47,7 +57,10 @@ JITTER_POOL = 4096
 
 @dataclass(frozen=True)
 class Variation:
-    """Run-to-run variation of the virtual testbed. Every distribution is our assumption.
+    """Variation of the virtual testbed. Every distribution is our assumption.
+
+    Friction level, warpage and jitter are drawn per run; the stiffness error
+    once per testbed (:func:`shared_stiffness`), shared by all its runs.
 
     Parameters
     ----------
@@ -58,8 +71,8 @@ class Variation:
         Warpage amplitude ``a`` uniform in ``[0, warpage_max]``, phase ``phi``
         uniform in ``[0, 2 pi)`` (rad). Default 10 %.
     stiffness_max : float
-        Relative stiffness error ``e_k`` uniform in ``[-stiffness_max, stiffness_max]``.
-        Default 5 %.
+        Relative stiffness error ``e_k`` uniform in ``[-stiffness_max, stiffness_max]``,
+        one value per testbed (seed). Default 5 %.
     jitter_sigma : float
         Relative standard deviation of each held sample length (normal,
         clipped at 3 sigma). Default 2 % (0.1 ms of a 5 ms loop).
@@ -111,7 +124,7 @@ class RunDraw:
     phase : float
         Phase ``phi`` (rad).
     stiffness_scale : float
-        ``1 + e_k``.
+        ``1 + e_k``, the testbed's (the same for every run of a seed).
     jitter : ndarray
         Relative length errors ``delta_i`` of the held samples.
     """
@@ -139,14 +152,51 @@ class RunDraw:
         return self.friction_scale * (1.0 + self.warpage * math.sin(theta1 + self.phase))
 
 
-def draw_run(variation: Variation, seed: int, index: int) -> RunDraw:
-    """Draw run ``index`` of a seeded series (independent of how many runs there are).
+def _check_variation(variation) -> Variation:
+    if not isinstance(variation, Variation):
+        raise ParameterTypeError(f"variation must be a Variation, got {type(variation).__name__}")
+    return variation
+
+
+def shared_stiffness(variation: Variation, seed: int) -> float:
+    """Stiffness scale ``1 + e_k`` of the testbed of ``seed``: one spring, shared by all its runs.
+
+    Drawn from a stream of its own (``SeedSequence(seed, spawn_key=(1,))``),
+    distinct from every run's ``[seed, index]``, so that the per-run draws do
+    not depend on it.
 
     Parameters
     ----------
     variation : Variation
     seed : int
-        Seed of the series.
+        Seed of the testbed, ``>= 0``.
+
+    Returns
+    -------
+    float
+        ``1 + e_k`` (-), ``e_k`` uniform in ``[-stiffness_max, stiffness_max]``.
+    """
+    v, seed = _check_variation(variation), check_int(seed, "seed", 0)
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,)))
+    return 1.0 + v.stiffness_max * float(rng.uniform(-1, 1))
+
+
+def draw_run(variation: Variation, seed: int, index: int) -> RunDraw:
+    """Draw run ``index`` of the testbed ``seed`` (independent of how many runs there are).
+
+    Per run, from the generator seeded with ``[seed, index]``: the friction
+    scale, the warpage amplitude and phase, the jitter of the held samples
+    (friction and warpage phase change from run to run with temperature and
+    with where the disk starts; the loop's timing with the computer). The
+    stiffness is the testbed's, :func:`shared_stiffness` ``(variation, seed)``:
+    the same spring in every run, a bias of the series rather than a scatter.
+    The same ``(seed, index)`` always gives the same draw.
+
+    Parameters
+    ----------
+    variation : Variation
+    seed : int
+        Seed of the testbed (the series), ``>= 0``.
     index : int
         Run number, ``>= 0``.
 
@@ -154,17 +204,14 @@ def draw_run(variation: Variation, seed: int, index: int) -> RunDraw:
     -------
     RunDraw
     """
-    if not isinstance(variation, Variation):
-        raise ParameterTypeError(f"variation must be a Variation, got {type(variation).__name__}")
+    v = _check_variation(variation)
     seed, index = check_int(seed, "seed", 0), check_int(index, "index", 0)
     rng = np.random.default_rng([seed, index])
-    v = variation
     s = 1.0 + v.friction_sigma * float(np.clip(rng.standard_normal(), -3, 3))
     a = v.warpage_max * float(rng.uniform())
     phi = 2 * math.pi * float(rng.uniform())
-    ek = v.stiffness_max * float(rng.uniform(-1, 1))
     jit = v.jitter_sigma * np.clip(rng.standard_normal(JITTER_POOL), -3, 3)
-    return RunDraw(index, s, a, phi, 1.0 + ek, jit)
+    return RunDraw(index, s, a, phi, shared_stiffness(v, seed), jit)
 
 #: Encoder resolution (rad): 2048 cycles per revolution in quadrature (Sec. III-A).
 ENCODER_RESOLUTION = 2 * math.pi / (4 * 2048)
@@ -484,7 +531,8 @@ def virtual_experiments(params: TwoMassParameters, profiles: dict, n_runs: int =
     n_runs : int
         Experiments per design (the paper: 25).
     seed : int
-        Seed of the series; run ``i`` uses ``[seed, i]``.
+        Seed of the testbed: run ``i`` uses ``[seed, i]``, the stiffness
+        (one for all runs) :func:`shared_stiffness`.
     variation : Variation, optional
         Default :class:`Variation` (our assumptions).
     t_after : float

@@ -6,6 +6,7 @@
 - :mod:`~workbook.partII.lp.lpsize`       the size of an LP before it is built (a budget)
 - :mod:`~workbook.partII.lp.solvers`      the validated LP specification and one LP, decided by its final-state miss
 - :mod:`~workbook.partII.lp.search`       minimum time on N (Sec. II-A)
+- :mod:`~workbook.partII.lp.continuous`   the continuous-time minimum behind N·T: the smallest feasible T at fixed N, and its limit as T -> 0
 - :mod:`~workbook.partII.lp.verify`       a profile on the exact plant
 - :mod:`~workbook.partII.lp.profile_csv`  decimation and the CSV of a profile for a real-time loop
 - :mod:`~workbook.partII.lp.mip`          mixed-integer benchmark (Driessen & Sadegh, example 1)

@@ -1,14 +1,155 @@
-"""LP formulations of Part II: the paper's lifted block form (4)-(7) and the sparse form."""
+"""LP formulations of Part II: the paper's lifted block form (4)-(7) and the sparse form.
+
+Both forms may add rows ``omega1(k T + tau_j) >= eps`` at ``between`` instants
+inside every sample, ``tau_j = j T / (between + 1)``, ``j = 1..between``:
+``omega1`` there is affine in the inputs (the exact ZOH over a fraction of
+the sample, :meth:`~workbook.partII.lp.model.DesignModel.substeps`), so the
+problem stays an LP. Eq. (7) alone constrains the sample instants only.
+"""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...core.errors import ParameterError, ParameterTypeError
 from ...core.validate import check_int, check_positive
 from .model import DesignModel, predict_states
 
-__all__ = ["LiftedLP", "lifted_lp", "sparse_blocks", "state_scales", "build_problem", "input_floor"]
+__all__ = ["LiftedLP", "lifted_lp", "sparse_blocks", "state_scales", "build_problem", "input_floor",
+           "substep_times", "positivity_instants", "velocity_floors", "check_eps_velocity"]
+
+
+def substep_times(T: float, between: int) -> np.ndarray:
+    """Times after a sample instant of the rows between samples: ``tau_j = j T / (between + 1)`` (s).
+
+    Parameters
+    ----------
+    T : float
+        Sampling time (s), > 0 (checked by the caller).
+    between : int
+        Interior points per sample, >= 0 (checked by the caller).
+
+    Returns
+    -------
+    ndarray, shape (between,)
+    """
+    return T * np.arange(1, between + 1) / (between + 1)
+
+
+def positivity_instants(T: float, N: int, between: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Instants (s) of the velocity rows: the samples ``s T`` (``s = 1..N-1``, eq. (7)) and those between.
+
+    Parameters
+    ----------
+    T : float
+        Sampling time (s), > 0.
+    N : int
+        Number of input samples, >= 2.
+    between : int
+        Interior points per sample, >= 0.
+
+    Returns
+    -------
+    t_samples : ndarray, shape (N - 1,)
+        ``s T``, the instants of rows 2..N of eq. (7).
+    t_between : ndarray, shape (N * between,)
+        ``k T + tau_j`` for ``k = 0..N-1`` (outer) and ``j = 1..between`` (inner), see :func:`substep_times`.
+    """
+    tb = (T * np.arange(N)[:, None] + substep_times(T, between)[None, :]).reshape(-1)
+    return T * np.arange(1, N), tb
+
+
+def check_eps_velocity(eps, name: str = "eps_velocity"):
+    """Check a velocity floor: a number >= 0 (rad/s) or a callable ``eps(t) -> ndarray`` (checked when called).
+
+    Parameters
+    ----------
+    eps : float or callable
+        The floor.
+    name : str
+        Its name in an error message.
+
+    Returns
+    -------
+    float or callable
+
+    Raises
+    ------
+    ParameterError
+        For a number < 0 or not finite.
+    ParameterTypeError
+        For anything that is neither a real number nor callable.
+    """
+    if callable(eps):
+        return eps
+    if isinstance(eps, (bool, np.bool_)) or not isinstance(eps, (int, float, np.integer, np.floating)):
+        raise ParameterTypeError(f"{name} must be a number >= 0 (rad/s) or a callable eps(t) -> ndarray of "
+                                 f"lower bounds (rad/s) at the instants t (s), got {type(eps).__name__}")
+    return check_positive(eps, name, True)
+
+
+def velocity_floors(eps, T: float, N: int, between: int = 0, name: str = "eps_velocity"):
+    """Lower bounds on ``omega1`` (rad/s) at the sample rows and the rows between samples.
+
+    Parameters
+    ----------
+    eps : float, callable or tuple
+        A number >= 0: the floor at every sample row and between the
+        samples, except inside the first and the last sample, where mass 1
+        starts from rest and comes to rest: there the floor is the linear
+        interpolation between 0 (at ``t = 0`` and ``t_f``) and ``eps`` (at
+        ``T`` and ``t_f - T``), so that the rows between samples do not
+        lower the largest feasible ``eps`` (about ``T (Umax - fc) / J1``,
+        one sample's velocity change). Or ``eps(t)``, called once with the
+        1-D array (increasing) of all the instants ``t`` (s) of
+        :func:`positivity_instants`, returning one floor (rad/s) per instant,
+        taken as is: a finite array of that shape, each >= 0 (a tuple is
+        taken as floors this function returned already).
+    T, N, between
+        See :func:`positivity_instants`.
+    name : str
+        The name of ``eps`` in an error message.
+
+    Returns
+    -------
+    eps_samples : ndarray, shape (N - 1,)
+    eps_between : ndarray, shape (N * between,)
+
+    Raises
+    ------
+    ParameterError
+        If ``eps(t)`` returns a wrong shape, a non-finite or a negative value.
+    """
+    if isinstance(eps, tuple):                   # floors already evaluated by this function
+        return eps
+    ts, tb = positivity_instants(T, N, between)
+    if not callable(eps):
+        eb = np.full((N, between), float(eps))
+        ramp = substep_times(T, between) / T
+        eb[0], eb[-1] = eps * ramp, eps * ramp[::-1]     # from rest, to rest: 0 at t = 0 and t_f, eps a sample away
+        return np.full(len(ts), float(eps)), eb.reshape(-1)
+    t = np.concatenate([ts, tb])
+    order = np.argsort(t, kind="stable")
+    t_sorted = t[order]
+    try:
+        out = np.asarray(eps(t_sorted.copy()), dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name}(t) must return an array of floats (rad/s), one per instant: {exc}") from exc
+    if out.shape != t.shape:
+        raise ParameterError(f"{name}(t) must return one lower bound per instant, shape {t.shape}, "
+                             f"got shape {out.shape}")
+    bad = np.flatnonzero(~np.isfinite(out))
+    if len(bad):
+        raise ParameterError(f"{name}(t) must return finite values (rad/s), got {float(out[bad[0]])!r} "
+                             f"at t = {float(t_sorted[bad[0]])!r} s")
+    i = int(np.argmin(out))
+    if out[i] < 0:
+        raise ParameterError(f"{name}(t) must return values >= 0 rad/s, got {float(out[i])!r} "
+                             f"at t = {float(t_sorted[i])!r} s")
+    floors = np.empty_like(out)
+    floors[order] = out
+    return floors[:len(ts)], floors[len(ts):]
 
 
 @dataclass(frozen=True)
@@ -33,6 +174,13 @@ class LiftedLP:
         Upper input bound of eq. (8) (N m).
     u_min : float
         Lower input bound (N m): 0 in the paper's eq. (8), ``-Umax`` with braking.
+    Vb : ndarray (N * between, N)
+        Rows between samples, ``Vb u <= hb`` (same sign convention as ``V``):
+        row ``k between + j - 1`` is ``-omega1(k T + tau_j) <= -eps`` with
+        ``-[C Phi(tau_j) A^{k-1} B, ..., C Phi(tau_j) B, C Gamma(tau_j), 0, ...]``
+        (``tau_j`` of :func:`substep_times`). Empty without ``between``.
+    hb : ndarray (N * between,)
+        ``C Phi(tau_j) A^k x(1) - fc (sum_l C Phi(tau_j) A^{k-1-l} B + C Gamma(tau_j)) - eps``.
     """
 
     G: np.ndarray
@@ -41,10 +189,12 @@ class LiftedLP:
     h: np.ndarray
     Umax: float
     u_min: float = 0.0
+    Vb: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    hb: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
-def lifted_lp(model: DesignModel, N: int, eps_velocity: float | None = None,
-              eps_torque: float = 0.0, braking: bool = False) -> LiftedLP:
+def lifted_lp(model: DesignModel, N: int, eps_velocity=None,
+              eps_torque: float = 0.0, braking: bool = False, between: int = 0) -> LiftedLP:
     """Build eqs. (4)-(8) explicitly for ``N`` samples (dense; use small ``N`` to display).
 
     Parameters
@@ -53,25 +203,30 @@ def lifted_lp(model: DesignModel, N: int, eps_velocity: float | None = None,
         The discrete design model (nominal only: 4 states).
     N : int
         Number of input samples.
-    eps_velocity : float, optional
-        Numerical zero of eq. (7) (rad/s), default ``params.eps_velocity``.
+    eps_velocity : float or callable, optional
+        Numerical zero of eq. (7) (rad/s), default ``params.eps_velocity``;
+        or ``eps(t)``, the floor at each instant (see :func:`velocity_floors`).
     eps_torque : float
         Margin of the first input above stiction (N m).
     braking : bool
         Allow negative torque, ``-Umax <= u <= Umax`` instead of eq. (8)
         (see :func:`input_floor`); the rows (4)-(7) do not change.
+    between : int
+        Interior points per sample with a row ``omega1 >= eps`` (``Vb``,
+        ``hb``), >= 0; default 0, the paper's eq. (7) only.
 
     Returns
     -------
     LiftedLP
     """
     N = check_int(N, "N", 2)
-    eps = model.params.eps_velocity if eps_velocity is None else check_positive(eps_velocity, "eps_velocity", True)
-    return _lifted(model, N, eps, eps_torque, braking)
+    between = check_int(between, "between", 0)
+    eps = model.params.eps_velocity if eps_velocity is None else check_eps_velocity(eps_velocity)
+    return _lifted(model, N, eps, eps_torque, braking, between)
 
 
-def _lifted(model: DesignModel, N: int, eps: float, eps_torque: float, braking: bool) -> LiftedLP:
-    """:func:`lifted_lp` for checked values (``N >= 2``, ``eps >= 0``): the LP build re-checks nothing."""
+def _lifted(model: DesignModel, N: int, eps, eps_torque: float, braking: bool, between: int = 0) -> LiftedLP:
+    """:func:`lifted_lp` for checked values (``N >= 2``, ``eps`` checked): the LP build re-checks nothing."""
     p = model.params
     Ad, Bd, fc = model.Ad, model.Bd, p.fc
     n = len(Bd)
@@ -89,13 +244,28 @@ def _lifted(model: DesignModel, N: int, eps: float, eps_torque: float, braking: 
     V[0, 0] = -1.0                                               # eq. (7), row 1: u(1) >= fs
     for i in range(1, N):                                        # row i+1: omega1 at sample i+1
         V[i, :i] = -CAjB[:i][::-1]                               # erratum: ..., C A B, C B, 0
+    eps_s, eps_b = velocity_floors(eps, model.T, N, between)
     h = np.empty(N)
     h[0] = -p.fs - eps_torque
     xk = model.x0.copy()
+    xs = np.empty((N, n))
+    xs[0] = xk
     for i in range(1, N):
         xk = Ad @ xk                                             # A^i x(1)
-        h[i] = xk[c] - fc * CAjB[:i].sum() - eps                 # C A^i x(1) - sum C A^{i-j} B fc - eps
-    return LiftedLP(G=G, r=r, V=V, h=h, Umax=p.Umax, u_min=input_floor(p.Umax, braking))
+        xs[i] = xk
+        h[i] = xk[c] - fc * CAjB[:i].sum() - eps_s[i - 1]        # C A^i x(1) - sum C A^{i-j} B fc - eps
+    Vb, hb = np.zeros((N * between, N)), np.zeros(N * between)
+    if between:
+        Phi, Gam = model.substeps(substep_times(model.T, between))
+        R, cG = Phi[:, c, :], Gam[:, c]                          # C Phi(tau_j), C Gamma(tau_j)
+        rAB = AjB @ R.T                                          # C Phi(tau_j) A^i B, shape (N, between)
+        crAB = np.vstack([np.zeros(between), np.cumsum(rAB, axis=0)])
+        for k in range(N):                                       # omega1(k T + tau_j), j = 1..between
+            rows = slice(k * between, (k + 1) * between)
+            Vb[rows, :k] = -rAB[:k][::-1].T
+            Vb[rows, k] = -cG
+            hb[rows] = R @ xs[k] - fc * (crAB[k] + cG) - eps_b[rows]
+    return LiftedLP(G=G, r=r, V=V, h=h, Umax=p.Umax, u_min=input_floor(p.Umax, braking), Vb=Vb, hb=hb)
 
 
 def input_floor(Umax: float, braking: bool = False) -> float:
@@ -143,7 +313,7 @@ def state_scales(model: DesignModel, N: int) -> np.ndarray:
     return np.where(s > 0, s, 1.0)
 
 
-def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: float):
+def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps, between: int = 0):
     """Scaled matrices of the sparse form with states every ``block`` samples.
 
     Decision vector ``[X, v]``: ``X[:, j]`` is the state after ``j * block``
@@ -152,9 +322,11 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: fl
     ``x(s0 + q) = A^q X_j + sum_{l<q} A^{q-1-l} B (u(s0+l) - fc)``. Returns
     ``(D, d, V, w, nb)``: the dynamics ``D [X; v] = d`` (eq. (5) over each
     block), the velocity rows ``V [X; v] >= w`` (eq. (7), one per sample
-    ``s = 1..N-1``) and the number of blocks. ``block = 1`` is the
-    one-sample sparse form; ``block >= N`` is the lifted form plus the two
-    end states.
+    ``s = 1..N-1``, then, with ``between``, one per instant ``s T + tau_j``
+    inside each sample ``s = 0..N-1``, ``j = 1..between``:
+    ``C (Phi(tau_j) x(s) + Gamma(tau_j) (u(s) - fc))``) and the number of
+    blocks. ``block = 1`` is the one-sample sparse form; ``block >= N`` is
+    the lifted form plus the two end states.
 
     Parameters
     ----------
@@ -165,8 +337,11 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: fl
         Samples per block.
     S : ndarray
         State ranges (:func:`state_scales`).
-    eps : float
-        Numerical zero of eq. (7) (rad/s).
+    eps : float or tuple of ndarray
+        Numerical zero of eq. (7) (rad/s): one number, or the floors
+        ``(eps_samples, eps_between)`` of :func:`velocity_floors`.
+    between : int
+        Interior points per sample with a velocity row, >= 0.
 
     Returns
     -------
@@ -177,6 +352,7 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: fl
     p = model.params
     Ad, Bd, c = model.Ad, model.Bd, model.i_vel
     n = len(Bd)
+    eps_s, eps_b = velocity_floors(eps, model.T, N, between)
     M = min(block, N)
     Apow = np.empty((M + 1, n, n))
     Apow[0] = np.eye(n)
@@ -184,11 +360,17 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: fl
         Apow[i + 1] = Ad @ Apow[i]
     AB = Apow[:M] @ Bd                                     # A^i B, i = 0..M-1
     cab = AB[:, c]                                         # C A^i B
+    if between:
+        Phi, Gam = model.substeps(substep_times(model.T, between))
+        R, cG = Phi[:, c, :], Gam[:, c]                    # C Phi(tau_j), C Gamma(tau_j)
+        RA = np.einsum("jm,qmn->qjn", R, Apow[:M])         # C Phi(tau_j) A^q, q = 0..M-1
+        rAB = AB @ R.T                                     # C Phi(tau_j) A^i B, shape (M, between)
+        crAB = np.vstack([np.zeros(between), np.cumsum(rAB, axis=0)])
     starts = np.arange(0, N, M)
     nb = len(starts)
     nX = n * (nb + 1)                                      # columns of X; v follows
-    D, V = ([], [], []), ([], [], [])                      # COO triplets (row, col, value)
-    d, w = [], []
+    D, V, Vb = ([], [], []), ([], [], []), ([], [], [])    # COO triplets (row, col, value)
+    d, w, wb = [], [], []
 
     def put(triplets, r0, c0, dense):
         rr, cc = np.nonzero(dense)
@@ -196,7 +378,7 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: fl
         triplets[1].append(cc + c0)
         triplets[2].append(dense[rr, cc])
 
-    row_v = 0
+    row_v = row_b = 0
     for j, s0 in enumerate(starts):
         L = min(M, N - s0)
         # x(s0 + L) = A^L x(s0) + sum_i A^{L-1-i} B (u(s0+i) - fc), scaled by S      (eq. (5))
@@ -213,11 +395,28 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps: fl
             for k, qk in enumerate(q):
                 toe[k, :qk] = cab[:qk][::-1]                    # C A^{q-1-l} B, l = 0..q-1
             put(V, row_v, nX + s0, toe * p.Umax / S[c])
-            w.append(eps / S[c] + np.cumsum(cab)[q - 1] * p.fc / S[c])
+            w.append(eps_s[s0 + q - 1] / S[c] + np.cumsum(cab)[q - 1] * p.fc / S[c])
             row_v += len(q)
+        # omega1 at s T + tau_i inside the samples s = s0 + q, q = 0..L-1 (the rows between samples)
+        if between:
+            put(Vb, row_b, j * n, RA[:L].reshape(L * between, n) * S[None, :] / S[c])
+            toe = np.zeros((L, between, L))
+            for qk in range(L):
+                toe[qk, :, :qk] = rAB[:qk][::-1].T               # C Phi(tau_i) A^{q-1-l} B, l < q
+                toe[qk, :, qk] = cG                              # C Gamma(tau_i), the input held now
+            put(Vb, row_b, nX + s0, toe.reshape(L * between, L) * p.Umax / S[c])
+            wb.append((eps_b[s0 * between:(s0 + L) * between] + (crAB[:L] + cG[None, :]).reshape(-1) * p.fc)
+                      / S[c])
+            row_b += L * between
     cat = np.concatenate
     Dm = sp.csr_matrix((cat(D[2]), (cat(D[0]), cat(D[1]))), shape=(n * nb, nX + N))
-    Vm = sp.csr_matrix((cat(V[2]), (cat(V[0]), cat(V[1]))), shape=(row_v, nX + N)) if row_v else None
+    if row_b:                                              # the rows between samples follow eq. (7)'s
+        V[0].extend(r + row_v for r in Vb[0])
+        V[1].extend(Vb[1])
+        V[2].extend(Vb[2])
+        w.extend(wb)
+    rows = row_v + row_b
+    Vm = sp.csr_matrix((cat(V[2]), (cat(V[0]), cat(V[1]))), shape=(rows, nX + N)) if rows else None
     return Dm, cat(d), Vm, (cat(w) if w else np.zeros(0)), nb
 
 
@@ -229,9 +428,10 @@ def build_problem(spec, N: int):
     spec : LPSpec
         The LP family (:class:`~workbook.partII.lp.solvers.LPSpec`, validated when
         made): design model, form, block, ``eps_velocity`` (numerical zero of
-        eq. (7), rad/s), ``eps_torque`` (margin of the first input above
-        stiction, N m) and ``braking`` (bounds ``-Umax <= u <= Umax`` instead
-        of eq. (8)'s ``0 <= u <= Umax``).
+        eq. (7), rad/s, or ``eps(t)``), ``eps_torque`` (margin of the first
+        input above stiction, N m), ``braking`` (bounds ``-Umax <= u <= Umax``
+        instead of eq. (8)'s ``0 <= u <= Umax``) and ``between`` (rows
+        ``omega1 >= eps`` at that many instants inside each sample).
     N : int
         Number of input samples, >= 2 (not re-checked).
 
@@ -241,7 +441,8 @@ def build_problem(spec, N: int):
         ``(problem, v, m)``: the cvxpy problem, the scaled inputs (``u = Umax v``) and the miss.
     """
     import cvxpy as cp
-    model, eps, eps_torque, braking = spec.model, spec.eps_velocity, spec.eps_torque, spec.braking
+    model, eps_torque, braking, between = spec.model, spec.eps_torque, spec.braking, spec.between
+    eps = velocity_floors(spec.eps_velocity, model.T, N, between)     # floors at the samples, between them
     p = model.params
     Umax = p.Umax
     v = cp.Variable(N, name="u_over_Umax")                       # u = Umax v
@@ -250,13 +451,15 @@ def build_problem(spec, N: int):
     S = state_scales(model, N)
     c = model.i_vel
     if spec.form == "lifted":
-        L = _lifted(model, N, eps, eps_torque, braking)
+        L = _lifted(model, N, eps, eps_torque, braking, between)
         cons += [v >= L.u_min / Umax, cp.abs((L.G * Umax / S[:, None]) @ v - L.r / S) <= m]   # (8), (6) + m
         rs = np.full(N, S[c])
         rs[0] = Umax
         cons.append((L.V * Umax / rs[:, None]) @ v <= L.h / rs)  # eq. (7), rows scaled
+        if between:
+            cons.append((L.Vb * Umax / S[c]) @ v <= L.hb / S[c])  # omega1 between the samples
     else:                                                        # the sparse form
-        D, d, V, w, nb = sparse_blocks(model, N, spec.block, S, eps)
+        D, d, V, w, nb = sparse_blocks(model, N, spec.block, S, eps, between)
         n = len(model.Bd)
         X = cp.Variable(n * (nb + 1), name="x_scaled")            # x = S * X at block boundaries
         z = cp.hstack([X, v])
@@ -265,6 +468,6 @@ def build_problem(spec, N: int):
                  cp.abs(X[n * nb:] - model.x_target / S) <= m,   # eq. (6), relaxed by m
                  v[0] >= (p.fs + eps_torque) / Umax]             # eq. (7), row 1
         if V is not None:
-            cons.append(V @ z >= w)                              # eq. (7), rows 2..N
+            cons.append(V @ z >= w)                              # eq. (7), rows 2..N; then between samples
     return cp.Problem(cp.Minimize(m), cons), v, m
 

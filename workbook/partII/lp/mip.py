@@ -45,6 +45,42 @@ bound: before the first stop the deceleration is at most ``a_+`` (so
 ``t_1`` and ``q_1`` are at least those of (M3)); from rest the fastest
 rest-to-rest motion over ``D`` with accelerations in ``[-a_1, a_2]`` is
 bang-bang (the double integrator's minimum time).
+
+**Free switching times** (:func:`free_switching_min_time`, a second
+method that is not given (M3)): a sequence of arcs, each with a fixed sign
+``s_j`` of the velocity (so a fixed friction ``f s_j``) and a fixed
+input ``u_j``, and a free duration ``tau_j >= 0``:
+
+.. math::
+
+    v_{j+1} = v_j + \\tau_j (u_j - f s_j),\\quad
+    q_{j+1} = q_j + \\tau_j v_j + \\tfrac{\\tau_j^2}{2} (u_j - f s_j),\\quad
+    s_j v_j \\ge 0,\\ s_j v_{j+1} \\ge 0,\\quad
+    \\min \\sum_j \\tau_j                                             \\qquad (M4)
+
+(the same exact motion as (M1), with a free step per arc). With the arcs
+"full reverse input forwards, full reverse input backwards, full forward
+input backwards" a small nonlinear programme (SLSQP from neutral starts)
+finds the stop and the switch; the durations are then polished by solving
+the active constraints (Powell's hybrid method) to rounding. On the grid of the MILP the stop must fall
+on a sample (a reversal happens only there) and the switch is replaced by
+one held intermediate input, which is why the grid optimum approaches (M4)
+from above but not monotonically (:func:`grid_distances`).
+
+**Where the stop falls on the grid** (:func:`stop_grid_excess`). With
+``h* = t*/N`` the stop ``t_s`` lies a fraction ``phi`` of a step above the
+sample ``k = floor(t_s / h*)``. The grid can either stretch until sample
+``k`` reaches ``t_s`` (``h = t_s / k``), or stop at sample ``k + 1``, a
+fraction ``1 - phi`` late, and fit the rest of the motion (``t* - t_s``)
+into the remaining steps. To first order in ``h*`` the excess, in steps, is
+
+.. math::
+
+    \\frac{t_f(N) - t^*}{h^*} \\approx
+    \\min\\Big(\\phi \\frac{t^*}{t_s},\\ (1 - \\phi) \\frac{t^*}{t^* - t_s}\\Big)     \\qquad (M5)
+
+(the switch costs only second order: the step that contains it holds an
+intermediate input).
 """
 from __future__ import annotations
 
@@ -59,7 +95,8 @@ from ...core.validate import check_finite_array, check_int, check_positive
 from .solvers import silence_highs_banner
 
 __all__ = ["MIPProblem", "analytic_min_time", "simulate_coulomb", "MIPSolution", "mip_feasible",
-           "mip_min_time"]
+           "mip_min_time", "ARCS_REVERSE_THEN_BANG", "ArcSolution", "free_switching_min_time",
+           "grid_distances", "stop_grid_excess"]
 
 
 @dataclass(frozen=True)
@@ -261,7 +298,7 @@ def mip_feasible(t_f: float, N: int, prob: MIPProblem | None = None, M: float = 
     return u.value.copy(), np.round(b.value), q.value.copy(), v.value.copy()
 
 
-def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=(0.5, 4.0), tol: float = 1e-4,
+def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=None, tol: float = 1e-4,
                  time_limit: float = 5.0, time_budget: float = 30.0) -> MIPSolution:
     """Minimum ``t_f`` with ``N`` steps: bisection on feasibility MILPs.
 
@@ -271,8 +308,11 @@ def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=(0.5, 4.
         Steps (binaries per problem).
     prob : MIPProblem, optional
         Default: Driessen & Sadegh's first example.
-    t_bracket : (float, float)
-        ``(t_lo, t_hi)`` (s); ``t_hi`` must be feasible.
+    t_bracket : (float, float), optional
+        ``(t_lo, t_hi)`` (s); ``t_hi`` must be feasible. Default: from the
+        free-switching optimum ``t*`` (:func:`free_switching_min_time`, a
+        lower bound of every grid: (M1)-(M2) is exact), ``(t*, t* (1 + 2 / N))``,
+        the upper end moved up by ``2 t* / N`` until feasible (at most 4 times).
     tol : float
         Stop when the bracket is shorter than ``tol`` (s).
     time_limit : float
@@ -292,11 +332,22 @@ def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=(0.5, 4.
         If a MILP is undecided.
     """
     t0 = time.perf_counter()
-    lo, hi = (check_positive(t, "t_bracket") for t in t_bracket)
-    if hi <= lo:
-        raise ParameterError(f"t_bracket must be (t_lo, t_hi) with t_lo < t_hi, got {t_bracket}")
-    best = mip_feasible(hi, N, prob, time_limit=time_limit)
-    n = 1
+    N = check_int(N, "N", 2)
+    if t_bracket is None:
+        t_star = free_switching_min_time(prob).t_f
+        lo, hi, n = t_star, t_star * (1 + 2 / N), 0
+        best = None
+        while best is None and n < 5:
+            best = mip_feasible(hi, N, prob, time_limit=time_limit)
+            n += 1
+            if best is None:
+                lo, hi = hi, hi + 2 * t_star / N
+    else:
+        lo, hi = (check_positive(t, "t_bracket") for t in t_bracket)
+        if hi <= lo:
+            raise ParameterError(f"t_bracket must be (t_lo, t_hi) with t_lo < t_hi, got {t_bracket}")
+        best = mip_feasible(hi, N, prob, time_limit=time_limit)
+        n = 1
     if best is None:
         raise ParameterError(f"t_hi = {hi} s is infeasible: widen t_bracket")
     while hi - lo > check_positive(tol, "tol") and time.perf_counter() - t0 < time_budget:
@@ -308,3 +359,221 @@ def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=(0.5, 4.
         else:
             hi, best = mid, sol
     return MIPSolution(hi, lo, N, *best, n_solves=n, wall_time=time.perf_counter() - t0)
+
+
+@dataclass(frozen=True)
+class ArcSolution:
+    """Minimum time of an arc sequence with free durations and inputs, eq. (M4).
+
+    Attributes
+    ----------
+    t_f : float
+        ``sum(durations)`` (s).
+    durations : tuple of float
+        ``tau_j`` (s), one per arc.
+    inputs : tuple of float
+        ``u_j`` (N), one per arc.
+    signs : tuple of int
+        Velocity sign ``s_j`` of each arc (+1 or -1).
+    switch_times : tuple of float
+        Ends of the arcs but the last (s): for the example, the stop and the switch.
+    polished : bool
+        True if the active constraints were solved to rounding after the NLP.
+    residual : float
+        Largest violation of (M4)'s constraints at the result (m, m/s, s).
+    n_starts : int
+        NLP starts tried.
+    """
+
+    t_f: float
+    durations: tuple
+    inputs: tuple
+    signs: tuple
+    switch_times: tuple
+    polished: bool
+    residual: float
+    n_starts: int
+
+
+def _arc_states(tau, u, signs, q0, v0, f):
+    """``(q_j, v_j)`` at the arc boundaries of (M4), ``j = 0..m`` (the exact motion of each arc)."""
+    q, v = [q0], [v0]
+    for tj, uj, sj in zip(tau, u, signs):
+        a = uj - f * sj
+        q.append(q[-1] + tj * v[-1] + 0.5 * a * tj * tj)
+        v.append(v[-1] + a * tj)
+    return np.array(q), np.array(v)
+
+
+def _arc_residual(tau, u, signs, p: MIPProblem) -> float:
+    q, v = _arc_states(tau, u, signs, p.q0, p.v0, p.f)
+    sv = np.array(signs, dtype=float)
+    sign_viol = np.maximum(0.0, -np.r_[sv * v[:-1], sv * v[1:]]).max()
+    return float(max(abs(q[-1] - p.qf), abs(v[-1]), sign_viol, np.maximum(0.0, -np.asarray(tau)).max(),
+                     np.maximum(0.0, np.abs(u) - p.U).max()))
+
+
+#: The arc sequence of the example, ``(input as a fraction of U, velocity sign)`` per arc: full reverse
+#: input while still moving forward, full reverse input backwards, full forward input backwards.
+ARCS_REVERSE_THEN_BANG = ((-1.0, 1), (-1.0, -1), (1.0, -1))
+
+
+def free_switching_min_time(prob: MIPProblem | None = None, arcs=ARCS_REVERSE_THEN_BANG,
+                            n_starts: int = 4, seed: int = 0) -> ArcSolution:
+    """Minimum time with the arc sequence fixed and the arc durations free, eq. (M4).
+
+    An NLP (SLSQP) over the durations ``tau_j >= 0`` from ``n_starts``
+    starts (the first neutral, equal durations; the others seeded random),
+    the best feasible one kept; then the durations of the arcs still in use
+    are polished by solving the active constraints (end state, and zero
+    velocity where the sign changes) with ``scipy.optimize.root``.
+
+    Parameters
+    ----------
+    prob : MIPProblem, optional
+        Default: Driessen & Sadegh's first example.
+    arcs : sequence of (float, int)
+        Per arc, its input as a fraction of ``U`` (in ``[-1, 1]``) and the
+        sign of the velocity on it (+1 or -1); at least 2 arcs. Default
+        :data:`ARCS_REVERSE_THEN_BANG`.
+    n_starts : int
+        NLP starts, >= 1.
+    seed : int
+        Seed of the random starts.
+
+    Returns
+    -------
+    ArcSolution
+
+    Raises
+    ------
+    ParameterError
+        For a bad arc sequence.
+    SolverError
+        If no start reaches a feasible point (constraint residual above 1e-8).
+    """
+    p = MIPProblem() if prob is None else prob
+    u, signs = _check_arcs(arcs, p.U)
+    tau = _nlp_durations(p, u, signs, check_int(n_starts, "n_starts", 1), seed)
+    tau, polished = _polish(p, u, signs, tau)
+    ends = np.cumsum(tau)
+    return ArcSolution(t_f=float(tau.sum()), durations=tuple(float(x) for x in tau),
+                       inputs=tuple(float(x) for x in u), signs=signs,
+                       switch_times=tuple(float(x) for x in ends[:-1]), polished=polished,
+                       residual=_arc_residual(tau, u, signs, p), n_starts=n_starts)
+
+
+def _check_arcs(arcs, U: float) -> tuple[np.ndarray, tuple]:
+    """Inputs (N) and velocity signs of an arc sequence, checked."""
+    try:
+        arcs = tuple((float(a), int(sg)) for a, sg in arcs)
+    except (TypeError, ValueError):
+        raise ParameterError(f"arcs must be (input fraction, velocity sign) pairs, got {arcs!r}") from None
+    if len(arcs) < 2 or any(sg not in (1, -1) or not -1.0 <= a <= 1.0 for a, sg in arcs):
+        raise ParameterError(f"arcs must be at least 2 pairs (input fraction in [-1, 1], velocity sign +1 or -1), "
+                             f"got {arcs}")
+    return np.array([a * U for a, _ in arcs]), tuple(sg for _, sg in arcs)
+
+
+def _nlp_durations(p: MIPProblem, u: np.ndarray, signs: tuple, n_starts: int, seed: int) -> np.ndarray:
+    """(M4) by SLSQP from ``n_starts`` starts: the shortest feasible durations found (s)."""
+    from scipy.optimize import minimize
+    m = len(signs)
+    sv = np.array(signs, dtype=float)
+    scale = abs(p.qf - p.q0) / (p.U - p.f) + abs(p.v0) / (p.U - p.f) + 1.0     # a time scale (s) for the starts
+
+    def ends(tau):
+        q, v = _arc_states(tau, u, signs, p.q0, p.v0, p.f)
+        return np.array([q[-1] - p.qf, v[-1]])
+
+    def sign_margins(tau):
+        v = _arc_states(tau, u, signs, p.q0, p.v0, p.f)[1]
+        return np.r_[sv * v[:-1], sv * v[1:]]
+
+    cons = [{"type": "eq", "fun": ends}, {"type": "ineq", "fun": sign_margins}]
+    rng = np.random.default_rng(seed)
+    best = None
+    for k in range(n_starts):
+        t0 = np.full(m, scale / m) if k == 0 else rng.uniform(0.2, 2.0, m) * scale / m
+        r = minimize(np.sum, t0, jac=lambda t: np.ones(m), method="SLSQP", bounds=[(0.0, None)] * m,
+                     constraints=cons, options={"ftol": 1e-12, "maxiter": 500})
+        if _arc_residual(r.x, u, signs, p) < 1e-8 and (best is None or r.x.sum() < best.sum()):
+            best = r.x.copy()
+    if best is None:
+        raise SolverError(f"no feasible arc durations found for inputs {tuple(u)} and signs {signs} "
+                          f"from {n_starts} starts")
+    return np.where(best > 1e-7, best, 0.0)
+
+
+def _polish(p: MIPProblem, u: np.ndarray, signs: tuple, tau: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Solve the active constraints of (M4) for the durations in use (end state; v = 0 where the sign changes)."""
+    from scipy.optimize import root
+    m = len(signs)
+    live = np.flatnonzero(tau)
+    stops = [j for j in range(1, m) if signs[j] != signs[j - 1] and tau[j - 1] > 0 and tau[j] > 0]
+    if len(live) != 2 + len(stops):                   # not as many active constraints as durations in use
+        return tau, False
+
+    def full(x):
+        t = np.zeros(m)
+        t[live] = x
+        return t
+
+    def active(x):
+        q, v = _arc_states(full(x), u, signs, p.q0, p.v0, p.f)
+        return np.r_[q[-1] - p.qf, v[-1], v[stops]]
+
+    sol = root(active, tau[live], method="hybr", options={"xtol": 1e-15})
+    cand = full(sol.x)
+    if sol.success and _arc_residual(cand, u, signs, p) < 1e-12:
+        return cand, True
+    return tau, False
+
+
+def grid_distances(instants, t_f: float, N: int) -> np.ndarray:
+    """Distance of each instant to the nearest point of the uniform grid ``k t_f / N``, in steps.
+
+    Parameters
+    ----------
+    instants : array_like
+        Times (s), e.g. the stop and the switch of the free-switching optimum.
+    t_f : float
+        Final time of the grid (s).
+    N : int
+        Steps.
+
+    Returns
+    -------
+    ndarray
+        In ``[0, 0.5]`` (fractions of a step ``h = t_f / N``).
+    """
+    x = check_finite_array(instants, "instants") / (check_positive(t_f, "t_f") / check_int(N, "N", 1))
+    return np.abs(x - np.round(x))
+
+
+def stop_grid_excess(N: int, t_star: float, t_stop: float) -> float:
+    """First-order excess of the grid optimum over ``t*`` set by where the stop falls, eq. (M5), in steps.
+
+    Parameters
+    ----------
+    N : int
+        Steps, >= 2.
+    t_star : float
+        Free-switching optimum (s).
+    t_stop : float
+        Its stop (first velocity reversal), ``0 < t_stop < t_star`` (s).
+
+    Returns
+    -------
+    float
+        ``(t_f(N) - t*) / h*`` predicted, with ``h* = t* / N`` (steps).
+    """
+    N = check_int(N, "N", 2)
+    t_star, t_stop = check_positive(t_star, "t_star"), check_positive(t_stop, "t_stop")
+    if t_stop >= t_star:
+        raise ParameterError(f"t_stop must be in (0, t_star = {t_star}), got {t_stop}")
+    x = t_stop * N / t_star
+    phi = x - math.floor(x)
+    stretch = phi * t_star / t_stop if math.floor(x) >= 1 else math.inf     # (M5): sample k moved onto the stop
+    late = (1 - phi) * t_star / (t_star - t_stop)                          # (M5): stop one sample later
+    return min(stretch, late)

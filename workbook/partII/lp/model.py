@@ -10,8 +10,8 @@ from ...core.validate import check_finite_array, check_positive
 from ..params import TwoMassParameters, rest_target
 from .sensitivity import augmented_model
 
-__all__ = ["DESIGNS", "discretize", "predict_states", "DesignModel", "design_model", "continuous_model",
-           "build_design_model"]
+__all__ = ["DESIGNS", "discretize", "substep_matrices", "predict_states", "DesignModel", "design_model",
+           "continuous_model", "build_design_model"]
 
 #: The two designs: the plant states only, or augmented with the sensitivity states.
 DESIGNS = ("nominal", "robust")
@@ -56,6 +56,54 @@ def _zoh(A: np.ndarray, B: np.ndarray, T: float):
     n = A.shape[0]
     sysd = control.c2d(control.ss(A, B[:, None], np.eye(n), np.zeros((n, 1))), T, method="zoh")
     return np.asarray(sysd.A, dtype=float), np.asarray(sysd.B, dtype=float).reshape(-1)
+
+
+def substep_matrices(A, B, taus):
+    """Exact ZOH transition over a fraction of a sample: ``Phi(tau)``, ``Gamma(tau)`` for each ``tau``.
+
+    With the input held at ``w`` from ``t_k``, ``x(t_k + tau) = Phi(tau) x(t_k)
+    + Gamma(tau) w`` with ``Phi(tau) = expm(A tau)`` and ``Gamma(tau) =
+    int_0^tau expm(A s) ds B``, both read off ``expm([[A, B], [0, 0]] tau)``.
+    At ``tau = T`` this is eq. (3)'s ZOH (:func:`discretize`); the LP uses it
+    for ``omega1`` between the samples (affine in the inputs).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Continuous system matrix.
+    B : array_like, shape (n,) or (n, 1)
+        Continuous input vector (one input).
+    taus : array_like
+        Times after the sample instant (s), each >= 0 (usually in ``(0, T)``).
+
+    Returns
+    -------
+    Phi : ndarray, shape (m, n, n)
+        ``expm(A tau)`` for each of the ``m`` values of ``tau``.
+    Gamma : ndarray, shape (m, n)
+        ``int_0^tau expm(A s) ds B`` for each ``tau``.
+    """
+    A = check_finite_array(A, "A")
+    n = A.shape[0]
+    if A.shape != (n, n):
+        raise ParameterError(f"A must be square, got shape {A.shape}")
+    B = check_finite_array(B, "B").reshape(-1)
+    if B.shape != (n,):
+        raise ParameterError(f"B must have {n} entries (one input), got {B.size}")
+    taus = check_finite_array(taus, "taus").reshape(-1)
+    if np.any(taus < 0):
+        raise ParameterError(f"taus must be >= 0 s, got min {taus.min()!r}")
+    return _substeps(A, B, taus)
+
+
+def _substeps(A: np.ndarray, B: np.ndarray, taus: np.ndarray):
+    """:func:`substep_matrices` for checked values: the one source of the sub-sample transition."""
+    from scipy.linalg import expm
+    n = A.shape[0]
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n], aug[:n, n] = A, B
+    E = np.array([expm(aug * float(tau)) for tau in taus]).reshape(len(taus), n + 1, n + 1)
+    return E[:, :n, :n].copy(), E[:, :n, n].copy()
 
 
 def predict_states(Ad, Bd, u, fc: float, x0) -> np.ndarray:
@@ -105,6 +153,9 @@ class DesignModel:
         Names and units of the model's states.
     params : TwoMassParameters
         The parameter set the model was made from.
+    Ac, Bc : ndarray or None
+        The continuous model ``dx/dt = Ac x + Bc w`` the ZOH was taken of
+        (for :meth:`substeps`); ``None`` only for a model made by hand.
     """
 
     design: str
@@ -117,6 +168,27 @@ class DesignModel:
     state_names: tuple
     state_units: tuple
     params: TwoMassParameters
+    Ac: np.ndarray | None = None
+    Bc: np.ndarray | None = None
+
+    def substeps(self, taus):
+        """``Phi(tau)``, ``Gamma(tau)`` of this model at times ``tau`` after a sample (:func:`substep_matrices`).
+
+        Parameters
+        ----------
+        taus : array_like
+            Times after the sample instant (s), >= 0.
+
+        Returns
+        -------
+        tuple of ndarray
+            ``Phi`` (m, n, n) and ``Gamma`` (m, n); ``x(t_k + tau) = Phi x(t_k) + Gamma (u(k) - fc)``.
+        """
+        if self.Ac is None:
+            A, B = continuous_model(self.params, self.design)[:2]
+        else:
+            A, B = self.Ac, self.Bc
+        return _substeps(A, B, np.asarray(taus, dtype=float).reshape(-1))
 
 
 def design_model(params: TwoMassParameters, T: float | None = None, design: str = "nominal",
@@ -197,5 +269,6 @@ def build_design_model(params: TwoMassParameters, design: str, T: float, x_f: fl
     n = len(Bd)
     x_target = np.zeros(n)
     x_target[:4] = rest_target(x_f)         # eq. (6); the sensitivity states end at zero
-    return DesignModel(design, Ad, Bd, T, np.zeros(n), x_target, 2, tuple(names), tuple(units), params)
+    return DesignModel(design, Ad, Bd, T, np.zeros(n), x_target, 2, tuple(names), tuple(units), params,
+                       np.asarray(A, dtype=float), np.asarray(B, dtype=float).reshape(-1))
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from ...core.errors import ParameterError, SolverError
 from ...core.validate import check_int, check_positive
-from .lpsize import SPARSE_BLOCK
+from .lpsize import BETWEEN, SPARSE_BLOCK
 from ..params import TwoMassParameters, load_two_mass
 from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, solve_lp
 
@@ -293,7 +293,7 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
              progress: bool | Callable[[str], None] = False, eps_velocity: float | None = None,
              x_f: float | None = None, coarse_T: float | None = None,
              block: int = SPARSE_BLOCK, time_budget: float = DEFAULT_TIME_BUDGET,
-             max_nonzeros: int = MAX_NONZEROS, braking: bool = False) -> MinTimeResult:
+             max_nonzeros: int = MAX_NONZEROS, braking: bool = False, between: int = BETWEEN) -> MinTimeResult:
     """Minimum-time profile: the feasibility boundary on ``N`` at fixed ``T`` (Sec. II-A).
 
     The paper bisects on ``N``. Here the minimal final-state miss ``m*(N)``
@@ -326,8 +326,9 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
         See :func:`solve_profile`.
     progress : bool or callable
         Print (or pass to the callable) one line per LP solve.
-    eps_velocity : float, optional
-        Numerical zero of eq. (7) (rad/s).
+    eps_velocity : float or callable, optional
+        Numerical zero of eq. (7) (rad/s), or ``eps(t)``, the floor at each
+        instant of a velocity row (see :class:`~workbook.partII.lp.solvers.LPSpec`).
     x_f : float, optional
         Target position (rad), default ``params.x_f``.
     coarse_T : float, optional
@@ -345,6 +346,9 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
         before building), see :func:`solve_profile`.
     braking : bool
         ``-Umax <= u <= Umax`` instead of eq. (8); the rigid-body bound then brakes too.
+    between : int
+        Interior points per sample with a row ``omega1 >= eps`` (positivity
+        between the samples, see :class:`~workbook.partII.lp.solvers.LPSpec`), >= 0.
 
     Returns
     -------
@@ -364,7 +368,7 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     t0 = time.perf_counter()
     params = load_two_mass() if params is None else params
     spec = LPSpec(params, design=design, T=T, form=form, block=block, eps_velocity=eps_velocity, braking=braking,
-                  solvers=solvers, time_limit=time_limit, max_nonzeros=max_nonzeros, x_f=x_f)
+                  between=between, solvers=solvers, time_limit=time_limit, max_nonzeros=max_nonzeros, x_f=x_f)
     time_budget = check_positive(time_budget, "time_budget")
     N_max = None if N_max is None else check_int(N_max, "N_max", 2)
     coarse = None if coarse_T is None else spec.at(coarse_T, "coarse_T")

@@ -19,9 +19,9 @@ import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
 from ...core.validate import check_int, check_positive
-from .formulation import build_problem, input_floor
+from .formulation import build_problem, check_eps_velocity, input_floor
 from ..exact.friction import RigidBound, bang_bound
-from .lpsize import SPARSE_BLOCK, LPSize, problem_size
+from .lpsize import BETWEEN, SPARSE_BLOCK, LPSize, problem_size
 from .model import DESIGNS, DesignModel, build_design_model, continuous_model, predict_states
 from ..params import TwoMassParameters
 
@@ -32,7 +32,7 @@ __all__ = ["silence_highs_banner", "LP_STATUSES", "SOLVER_NAMES", "DEFAULT_SOLVE
 #: Solver outcomes reported in :attr:`LPResult.status`.
 LP_STATUSES = ("optimal", "infeasible", "time_limit", "error", "unknown")
 #: The solvers an :class:`LPSpec` may name (see :func:`solve_profile`).
-SOLVER_NAMES = ("CLARABEL", "HIGHS-ipm", "HIGHS", "SCS")
+SOLVER_NAMES = ("CLARABEL", "HIGHS-ipm", "HIGHS", "SCIPY", "SCS")
 #: The LP forms: the sparse form (states as variables) and the paper's lifted form (4)-(7).
 FORMS = ("sparse", "lifted")
 #: Default solver order, chosen by measurement (2 shared cores, median of
@@ -85,12 +85,25 @@ class LPSpec:
         block form (4)-(7).
     block : int
         Samples per block of the sparse form, >= 1 (default :data:`SPARSE_BLOCK`).
-    eps_velocity : float, optional
+    eps_velocity : float or callable, optional
         Numerical zero of eq. (7) (rad/s), >= 0; default ``params.eps_velocity``.
+        Or a callable ``eps(t) -> ndarray``: called once per LP with the 1-D
+        array (increasing) of the instants ``t`` (s) of its velocity rows (the
+        samples ``s T``, ``s = 1..N-1``, and with ``between`` the instants
+        inside the samples), it returns the floor on ``omega1`` (rad/s) at each
+        instant: same shape, finite, >= 0 (checked at each build,
+        :func:`~workbook.partII.lp.formulation.velocity_floors`).
     eps_torque : float
         Margin of the first input above stiction (N m), >= 0; default 0.
     braking : bool
         Allow negative torque: ``-Umax <= u <= Umax`` instead of eq. (8).
+    between : int
+        Interior points per sample, >= 0, with a row ``omega1(s T + tau_j) >= eps``
+        at ``tau_j = j T / (between + 1)``, ``j = 1..between`` (exact ZOH over a
+        fraction of the sample: still an LP; a number ``eps`` ramps from 0 to
+        ``eps`` inside the first sample and back to 0 inside the last,
+        :func:`~workbook.partII.lp.formulation.velocity_floors`); 0 is the
+        paper's eq. (7), the samples only. Default :data:`~workbook.partII.lp.lpsize.BETWEEN`.
     solvers : sequence of str
         Tried in order until one decides, each one of :data:`SOLVER_NAMES`
         (see :func:`solve_profile`); default :data:`DEFAULT_SOLVERS`.
@@ -128,6 +141,7 @@ class LPSpec:
     eps_velocity: float | None = None
     eps_torque: float = 0.0
     braking: bool = False
+    between: int = BETWEEN
     solvers: tuple = DEFAULT_SOLVERS
     time_limit: float = 20.0
     max_nonzeros: int = MAX_NONZEROS
@@ -149,7 +163,8 @@ class LPSpec:
         put = object.__setattr__
         put(self, "block", check_int(self.block, "block", 1))
         put(self, "eps_velocity", p.eps_velocity if self.eps_velocity is None
-            else check_positive(self.eps_velocity, "eps_velocity", True))
+            else check_eps_velocity(self.eps_velocity))
+        put(self, "between", check_int(self.between, "between", 0))
         put(self, "eps_torque", check_positive(self.eps_torque, "eps_torque", True))
         put(self, "braking", bool(self.braking))
         put(self, "solvers", _solver_names(self.solvers))
@@ -214,7 +229,7 @@ class LPSpec:
         -------
         LPSize
         """
-        return problem_size(len(self.model.Bd), N, self.form, self.block)
+        return problem_size(len(self.model.Bd), N, self.form, self.block, self.between)
 
     def rigid_bound(self) -> RigidBound:
         """Rigid-body lower bound on the minimum time of this family (with braking if it brakes).
@@ -246,7 +261,8 @@ def _solver_names(solvers) -> tuple:
         raise ParameterError("solvers must name at least one solver")
     for name in names:
         if name not in SOLVER_NAMES:
-            raise ParameterError(f"unknown solver {name!r}; use HIGHS, HIGHS-ipm, CLARABEL or SCS")
+            raise ParameterError(f"unknown solver {name!r}; use HIGHS, HIGHS-ipm, CLARABEL or SCS, "
+                                 "or SCIPY (scipy.optimize.linprog, HiGHS dual simplex)")
     return names
 
 
@@ -370,6 +386,9 @@ def _attempt(prob, name: str, time_limit: float):
     elif name == "CLARABEL":
         opts = dict(time_limit=float(time_limit))
         solver = cp.CLARABEL
+    elif name == "SCIPY":                     # scipy.optimize.linprog, HiGHS dual simplex: a vertex
+        opts = dict(scipy_options={"method": "highs-ds", "time_limit": float(time_limit)})
+        solver = cp.SCIPY
     else:                                     # "SCS", the last of SOLVER_NAMES (an LPSpec names no other)
         opts = dict(time_limit_secs=float(time_limit))
         solver = cp.SCS
@@ -426,7 +445,7 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
                   time_limit: float = 20.0, eps_velocity: float | None = None,
                   eps_torque: float = 0.0, model: DesignModel | None = None,
                   block: int = SPARSE_BLOCK, max_nonzeros: int = MAX_NONZEROS,
-                  braking: bool = False) -> LPResult:
+                  braking: bool = False, between: int = BETWEEN) -> LPResult:
     """Decide the feasibility LP (5)-(8) (robust: with (16)) for ``N`` samples of ``T`` s.
 
     The final-state equality (6) is relaxed by a miss ``m`` that is
@@ -451,13 +470,15 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
         Tried in order until one decides: ``"CLARABEL"``, ``"HIGHS-ipm"``
         (interior point, no crossover), ``"HIGHS"`` (dual simplex: vertex
         solutions, which chatter between 0 and Umax in the stuck region),
-        ``"SCS"``. Default :data:`DEFAULT_SOLVERS`.
+        ``"SCIPY"`` (``scipy.optimize.linprog``, method ``highs-ds``: a
+        vertex too), ``"SCS"``. Default :data:`DEFAULT_SOLVERS`.
     time_limit : float
         Time limit (s) of the whole LP, ``> 0``: the model build and the
         solver attempts share it (each attempt gets what is left; none is
         started once it is used up, and the status is then ``time_limit``).
-    eps_velocity : float, optional
-        Numerical zero of eq. (7) (rad/s); default ``params.eps_velocity``.
+    eps_velocity : float or callable, optional
+        Numerical zero of eq. (7) (rad/s); default ``params.eps_velocity``;
+        or ``eps(t)``, the floor at each instant of a velocity row (see :class:`LPSpec`).
     eps_torque : float
         Margin of the first input above stiction (N m), default 0.
     model : DesignModel, optional
@@ -472,6 +493,9 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     braking : bool
         Allow negative torque: ``-Umax <= u <= Umax`` instead of eq. (8)
         (still an LP while eq. (7) keeps ``omega1 > 0``). Default ``False``.
+    between : int
+        Interior points per sample with a row ``omega1 >= eps`` (see
+        :class:`LPSpec`), >= 0; default :data:`~workbook.partII.lp.lpsize.BETWEEN`.
 
     Returns
     -------
@@ -487,7 +511,7 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     if model is not None:                     # the model's own T and design, as the arguments say
         T, design = None, getattr(model, "design", design)
     spec = LPSpec(params, design=design, T=T, form=form, block=block, eps_velocity=eps_velocity,
-                  eps_torque=eps_torque, braking=braking, solvers=solvers, time_limit=time_limit,
+                  eps_torque=eps_torque, braking=braking, between=between, solvers=solvers, time_limit=time_limit,
                   max_nonzeros=max_nonzeros, use_model=model)
     return solve_lp(spec, N)
 

@@ -1,18 +1,36 @@
-"""A profile on the exact stick-slip plant: what the LP does not constrain."""
+"""A profile on the exact stick-slip plant: what the LP does not constrain, and positivity between the samples.
+
+Eq. (7) asks ``omega1 >= eps`` at the sample instants only. Inside a sample
+the input is held, so ``omega1(k T + tau) = C (Phi(tau) x(k) + Gamma(tau)
+(u(k) - fc))`` is affine in the inputs too (exact ZOH over a fraction of the
+sample, :meth:`~workbook.partII.lp.model.DesignModel.substeps`): rows
+``omega1 >= eps`` at ``between`` instants inside every sample keep the
+problem an LP (``between=`` of :func:`~workbook.partII.min_time`).
+Between two constrained instants ``h`` apart ``omega1`` can still dip by at
+most ``max|d^2 omega1/dt^2| h^2 / 8``; while mass 1 slips forwards with the
+input held, ``d^2 omega1/dt^2 = -(k / J1) (omega1 - omega2)`` (eq. (1)):
+:func:`dip_bound`. :func:`between_study` measures, per solver and with or
+without braking, the minimum time, the LP size, the lowest ``omega1``
+between the samples on the exact plant and the final miss there.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from ...core.validate import check_finite_array, check_positive
-from ..params import TwoMassParameters, rest_target
+from ...core.validate import check_finite_array, check_int, check_positive
+from ..params import TwoMassParameters, load_two_mass, rest_target
 from ..exact.flows import flows
 from ..exact.friction import SLIP_NEG, SLIP_POS
 from ..exact.timestepping import residual_vibration
 from ..exact.stickslip import StickSlipResult, simulate_stickslip
+from .formulation import substep_times
+from .model import predict_states
 
-__all__ = ["Verification", "interior_min_velocity1", "verify_profile", "pulse_summary"]
+__all__ = ["Verification", "interior_min_velocity1", "verify_profile", "pulse_summary", "STUDY_SOLVERS",
+           "STUDY_BETWEEN", "LANDED_MISS", "BetweenRow", "model_min_velocity1", "dip_bound", "between_row",
+           "between_study"]
 
 @dataclass
 class Verification:
@@ -199,3 +217,185 @@ def pulse_summary(u, T: float, Umax: float, tol: float = 1e-3) -> dict:
     return {"frac_at_bounds": float(np.mean(at_max | at_zero)), "n_pulses": int(len(starts)),
             "pulse_starts_s": (starts * T).tolist(), "pulse_widths_s": ((ends - starts) * T).tolist()}
 
+
+# -- positivity between the samples ----------------------------------------------------------
+
+#: The solvers of the study: two interior points, HiGHS dual simplex and ``scipy.optimize.linprog``
+#: (``highs-ds``, through cvxpy), the last two returning vertices.
+STUDY_SOLVERS = ("CLARABEL", "HIGHS-ipm", "HIGHS", "SCIPY")
+#: Interior points per sample of the study's rows between samples: spacing ``T / 4``, where the dip
+#: bound (:func:`dip_bound`) of every profile of the study is below ``eps = 1e-4 rad/s`` at ``T = 1 ms``
+#: (at most 6.7e-5 rad/s, the vertex braking profile; one point leaves it above ``eps``).
+STUDY_BETWEEN = 3
+#: A profile lands if its exact-plant miss at ``t_f`` is at most this (rad), both masses.
+LANDED_MISS = 1e-6
+
+
+@dataclass(frozen=True)
+class BetweenRow:
+    """One minimum-time profile and what it does between the samples on the exact plant.
+
+    Attributes
+    ----------
+    solver : str
+        The only solver of the search.
+    braking : bool
+        Bounds ``-Umax <= u <= Umax`` instead of eq. (8).
+    between : int
+        Interior points per sample with a row ``omega1 >= eps`` (0: eq. (7) only).
+    t_min : float
+        Minimum time (s).
+    N : int
+        Its number of samples.
+    rows, nonzeros : int
+        Constraint rows and nonzeros of the LP at ``N`` (:meth:`~workbook.partII.LPSpec.size`).
+    min_omega1_model : float
+        Lowest ``omega1`` of the LP's slip+ model between the samples, on a grid of
+        ``n_sub`` points per sample, samples ``1..N-2`` (rad/s).
+    min_omega1_exact : float
+        Lowest ``omega1`` on the exact plant on ``[T, t_f - T]`` (rad/s): negative
+        or 0 if mass 1 reverses or sticks between the samples.
+    stuck_time : float
+        Time mass 1 is stuck or moves backwards before ``t_f`` on the exact plant (s).
+    miss : float
+        ``max(|theta1(t_f) - x_f|, |theta2(t_f) - x_f|)`` on the exact plant (rad).
+    dip : float
+        :func:`dip_bound` of the profile at the spacing of its constrained instants (rad/s).
+    """
+
+    solver: str
+    braking: bool
+    between: int
+    t_min: float
+    N: int
+    rows: int
+    nonzeros: int
+    min_omega1_model: float
+    min_omega1_exact: float
+    stuck_time: float
+    miss: float
+    dip: float
+
+    @property
+    def landed(self) -> bool:
+        """True if the exact-plant miss is at most :data:`LANDED_MISS`."""
+        return self.miss <= LANDED_MISS
+
+
+def model_min_velocity1(model, u, n_sub: int = 32) -> tuple[float, float]:
+    """Lowest ``omega1`` of the slip+ model (5) inside samples ``1..N-2`` on ``n_sub - 1`` points each.
+
+    The first and the last sample are left out (``omega1`` is 0 at ``t = 0``
+    and at ``t_f`` by design).
+
+    Parameters
+    ----------
+    model : DesignModel
+        The LP's design model.
+    u : array_like
+        Input samples (N m).
+    n_sub : int
+        Sub-intervals per sample, >= 2.
+
+    Returns
+    -------
+    tuple of float
+        ``(omega1 rad/s, time s)``.
+    """
+    n_sub = check_int(n_sub, "n_sub", 2)
+    u = np.asarray(u, dtype=float)
+    fc, c, T = model.params.fc, model.i_vel, model.T
+    x = predict_states(model.Ad, model.Bd, u, fc, model.x0)
+    taus = substep_times(T, n_sub - 1)
+    Phi, Gam = model.substeps(taus)
+    k = np.arange(1, len(u) - 1)
+    w = Phi[:, c, :] @ x[:, k] + Gam[:, c][:, None] * (u[k] - fc)[None, :]     # (taus, samples)
+    j, i = np.unravel_index(int(np.argmin(w)), w.shape)
+    return float(w[j, i]), float(k[i] * T + taus[j])
+
+
+def dip_bound(params: TwoMassParameters, x, h: float) -> float:
+    """Largest dip of ``omega1`` below its values at instants ``h`` apart: ``k max|omega1 - omega2| h^2 / (8 J1)``.
+
+    With the input held, ``d^2 omega1/dt^2 = -(k/J1)(omega1 - omega2)`` while
+    mass 1 slips forwards (eq. (1)); a function whose second derivative is
+    bounded by ``M`` lies at most ``M h^2 / 8`` below the chord of two points
+    ``h`` apart. ``max|omega1 - omega2|`` is taken at the samples, times 1.1
+    for its change within a sample (an estimate, not a proof).
+
+    Parameters
+    ----------
+    params : TwoMassParameters
+    x : ndarray, shape (n, N + 1)
+        States at the samples (``omega1``, ``omega2`` are rows 2 and 3).
+    h : float
+        Spacing of the constrained instants (s): ``T / (between + 1)``.
+
+    Returns
+    -------
+    float
+        The bound (rad/s).
+    """
+    dw = 1.1 * float(np.abs(x[2] - x[3]).max())
+    return params.k / params.J1 * dw * h ** 2 / 8
+
+
+def between_row(params: TwoMassParameters, solver: str, braking: bool, between: int,
+                T: float | None = None, eps_velocity=None) -> BetweenRow:
+    """Search the minimum time with one solver and measure the profile between the samples (exact plant).
+
+    Parameters
+    ----------
+    params : TwoMassParameters
+    solver : str
+        One of :data:`~workbook.partII.lp.solvers.SOLVER_NAMES`, the only one tried.
+    braking : bool
+    between : int
+        Interior points per sample with a velocity row, >= 0.
+    T : float, optional
+        Sampling time (s), default ``params.T``.
+    eps_velocity : float or callable, optional
+        See :func:`~workbook.partII.min_time`.
+
+    Returns
+    -------
+    BetweenRow
+    """
+    from .search import min_time
+    from .solvers import LPSpec
+    r = min_time(params, T=T, solvers=(solver,), braking=braking, between=between, eps_velocity=eps_velocity)
+    size = LPSpec(params, T=T, braking=braking, between=between, solvers=(solver,)).size(r.N)
+    v = verify_profile(params, r.u, r.T, t_after=0.0)
+    t_f = r.N * r.T
+    w_exact = v.sim.min_velocity1(r.T, t_f - r.T)[0]
+    stuck = sum(b - a for a, b in v.stuck_intervals) + v.slip_neg_time
+    return BetweenRow(solver=solver, braking=bool(braking), between=int(between), t_min=r.t_min, N=r.N,
+                      rows=size.constraints, nonzeros=size.nonzeros,
+                      min_omega1_model=model_min_velocity1(r.lp.model, r.u)[0], min_omega1_exact=float(w_exact),
+                      stuck_time=float(stuck), miss=float(np.abs(v.final_error[:2]).max()),
+                      dip=dip_bound(params, r.x, r.T / (between + 1)))
+
+
+def between_study(params: TwoMassParameters | None = None, solvers=STUDY_SOLVERS, braking=(False, True),
+                  between=(0, STUDY_BETWEEN), T: float | None = None) -> list[BetweenRow]:
+    """:func:`between_row` for every solver, braking setting and number of points between samples.
+
+    Parameters
+    ----------
+    params : TwoMassParameters, optional
+        Default: ``data/two_mass.json``.
+    solvers : sequence of str
+        Default :data:`STUDY_SOLVERS`.
+    braking : sequence of bool
+    between : sequence of int
+        Default ``(0, STUDY_BETWEEN)``: eq. (7) alone, then with the rows between samples.
+    T : float, optional
+        Sampling time (s).
+
+    Returns
+    -------
+    list of BetweenRow
+        In the order braking, solver, between.
+    """
+    params = load_two_mass() if params is None else params
+    return [between_row(params, s, br, b, T) for br in braking for s in solvers for b in between]

@@ -55,17 +55,22 @@ def _ex_16_2(answer, params=None) -> Verdict:
 
 @exercise("16.3", _NB, "design", points=2, unattempted=_NONE)
 def _ex_16_3(answer, params=None) -> Verdict:
-    """``{"eps": rad/s, "braking": bool}``: the minimum-time profile survives +1 % Coulomb friction (exact plant)."""
+    """``{"eps": rad/s, "braking": bool}``: the minimum-time profile survives +1 % Coulomb friction (exact plant).
+
+    Survives: :meth:`~workbook.partII.experiments.creep_margin.MarginRow.survives` (mass 1 never sticks
+    inside the profile, and the miss after settling is within twice the linear one)."""
     p = load_two_mass() if params is None else params
     try:
         eps, braking = parse_number(answer["eps"]), bool(answer.get("braking", False))
         if eps is None:
             raise ParameterError(f"eps must be a finite number, got {answer['eps']!r}")
-        row = margin_row(p, eps, braking=braking, fc_errors=(0.005, 0.01), k_errors=())
+        row = margin_row(p, eps, braking=braking, fc_errors=(0.005, 0.01), k_errors=(), bisect=False)
     except (KeyError, TypeError, AttributeError, ValueError, IndexError, ParameterError, ParameterTypeError) as exc:
         return Verdict("16.3", "wrong", f"answer with {{'eps': rad/s, 'braking': bool}}, eps below the cap (C2): {exc}")
     found = f"t_min = {row.t_min:.3f} s, miss at +1 % fc {row.fc_rest[0.01]:.4f} rad (linear model: {row.fc_linear[0.01]:.4f})"
     if row.survives(0.01):
         return Verdict("16.3", "correct", found)
+    stop = row.fc_checks[0.01].t_stop
+    found += f", mass 1 sticks at t = {stop:.3f} s" if stop is not None else ""
     return Verdict("16.3", "close" if row.survives(0.005) else "wrong",
                    f"{found}; mass 1 sticks where the design creeps: compare eps with the deficit (C1)")

@@ -49,7 +49,7 @@ def plot_braking(results: dict, axes=None):
 
 @figure_function
 def plot_deficit(params, N: int, T: float | None = None, ax=None):
-    """Velocity deficit ``d(t) = -d omega1 / d fc`` of the LP model and its closed-form bounds (C3).
+    """Velocity deficit ``d(t) = -d omega1 / d fc`` of the LP model and its two closed-form bounds (C3).
 
     Parameters
     ----------
@@ -69,14 +69,17 @@ def plot_deficit(params, N: int, T: float | None = None, ax=None):
     fig, ax = new_figure(ax=ax)
     T = params.T if T is None else T
     t = T * np.arange(N + 1)
+    w = np.sqrt(params.k / params.J1 + params.k / params.J2)
     ax.plot(t, velocity_deficit(params, N, T), color=COLORS["main"], label="LP model d(t) (eq. (5))")
     ax.plot(t, deficit_bound(params, t), color=COLORS["second"], ls="--", label="t/J + J2/(J1 J w) (C3)")
-    ax.plot(t, deficit_bound(params, t, spring=False), color=COLORS["muted"], ls=":", label="no spring: t/J1")
+    ax.plot(t, deficit_bound(params, t, spring=False), color=COLORS["muted"], ls=":",
+            label="t/J1 (C3), sharper for t < 1/w")
+    ax.axvline(1.0 / w, color=COLORS["muted"], lw=0.8)
     ax.set_ylim(-0.1 * deficit_bound(params, t[-1]), 1.5 * deficit_bound(params, t[-1]))
-    ax.set_xlabel("time t (s)")
+    ax.set_xlabel("time t (s); thin line: t = 1/w")
     ax.set_ylabel("deficit per friction error (rad/s per N m)")
     ax.set_title("Velocity lost by mass 1 per unit error of fc")
-    ax.legend()
+    legend_outside(ax)
     return fig
 
 
@@ -119,8 +122,8 @@ def plot_tradeoff(studies: dict, ax=None):
     Parameters
     ----------
     studies : dict
-        ``{label: list of MarginRow}``; the time cost is ``t_min - t_min`` of
-        the label's smallest ``eps``.
+        ``{label: list of MarginRow}`` made with the bisection (``MarginRow.survivable``);
+        the time cost is ``t_min - t_min`` of the label's smallest ``eps``.
     ax : matplotlib.axes.Axes, optional
 
     Returns
@@ -132,10 +135,10 @@ def plot_tradeoff(studies: dict, ax=None):
     for (label, rows), col in zip(studies.items(), _LINE_COLORS):
         t0 = min(r.t_min for r in rows)
         cost = [1e3 * (r.t_min - t0) for r in rows]
-        surv = [max(r.survivable, 1e-5) * 100 for r in rows]
+        surv = [max(r.survivable, 1e-5) * 100 for r in rows]           # bisection (contiguous from 0)
         ax.semilogy(cost, surv, "o-", color=col, label=label)
     ax.set_xlabel("time cost t_min(eps) - t_min(smallest eps) (ms)")
-    ax.set_ylabel("survivable friction error dfc/fc (%)")
+    ax.set_ylabel("contiguous survivable dfc/fc (%)")
     ax.set_title("What the creep margin buys (exact stick-slip plant)")
     ax.legend()
     return fig
@@ -181,11 +184,12 @@ def fig_creep_tradeoff(ax=None):
 
 @lru_cache(maxsize=1)
 def _tradeoff_studies():
-    """The margin sweeps of :func:`fig_creep_tradeoff` (about 20 s; computed once per process)."""
+    """The margin sweeps of :func:`fig_creep_tradeoff` (about 30 s; computed once per process)."""
     from ...partII import load_two_mass
     from ...partII.experiments.creep_margin import margin_sweep
     p = load_two_mass()
     grid = np.geomspace(1e-4, 0.3, 7)
-    return {"interior point": margin_sweep(p, grid),
-            "vertex (dual simplex)": margin_sweep(p, grid, ("HIGHS",)),
-            "interior point, braking": margin_sweep(p, grid, braking=True)}
+    kw = dict(fc_errors=(0.01,), k_errors=())
+    return {"interior point": margin_sweep(p, grid, **kw),
+            "vertex (dual simplex)": margin_sweep(p, grid, ("HIGHS",), **kw),
+            "interior point, braking": margin_sweep(p, grid, braking=True, **kw)}

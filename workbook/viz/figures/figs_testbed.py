@@ -15,7 +15,7 @@ from .registry import register
 from .style import COLORS, figure_function, legend_outside, new_figure
 
 __all__ = ["VT", "plot_extreme_runs", "plot_boxplots", "plot_spring_torque", "plot_final_errors",
-           "plot_export", "plot_corrected_run", "plot_feedback_spread", "plot_mip"]
+           "plot_export", "plot_corrected_run", "plot_feedback_spread", "plot_seed_study", "plot_mip"]
 
 #: Title suffix of every testbed figure.
 VT = "virtual testbed (simulation)"
@@ -262,6 +262,58 @@ def plot_feedback_spread(study, ax=None, band=None):
     ax.set_ylabel("steady-state error theta1 - x_f (mrad)")
     legend_outside(ax)
     ax.set_title(f"Final errors of {len(eo)} runs, {VT}")
+    return fig
+
+
+@figure_function
+def plot_seed_study(study, design, intervals=None, ax=None, highlight=0):
+    """Final errors of every testbed (seed) as box plots, with one testbed's bootstrap intervals.
+
+    Parameters
+    ----------
+    study : SeedStudy
+        :func:`~workbook.partII.experiments.testbed_study.seed_study`.
+    design : str
+        Key of ``study.errors``.
+    intervals : dict, optional
+        ``{statistic: BootstrapInterval}`` of the testbed ``highlight``
+        (:func:`~workbook.partII.experiments.testbed_study.bootstrap_statistics`);
+        its median interval is drawn as a band across all seeds, its quartile
+        intervals as error bars beside the testbed.
+    ax : Axes, optional
+    highlight : int
+        Seed drawn in another colour.
+
+    Returns
+    -------
+    FigurePlot
+        The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
+    """
+    fig, ax = new_figure(ax=ax)
+    E = study.errors[design]
+    pos = np.arange(len(study.seeds))
+    ax.boxplot(E.T * 1e3, positions=pos, widths=0.5, whis=1.5, manage_ticks=False,
+               flierprops={"marker": ".", "markersize": 3}, medianprops={"color": COLORS["second"]})
+    if highlight in study.seeds:
+        i = study.seeds.index(highlight)
+        ax.plot(np.full(E.shape[1], i), E[i] * 1e3, "o", ms=4, color=COLORS["third"],
+                label=f"seed {highlight}: its {E.shape[1]} runs")
+    if intervals:
+        b = intervals["median"]
+        ax.axhspan(b.lo * 1e3, b.hi * 1e3, color=COLORS["region"], alpha=0.45, lw=0,
+                   label=f"{b.level:.0%} bootstrap interval of seed {highlight}'s median ({b.n_boot} resamples)")
+        x0 = (study.seeds.index(highlight) if highlight in study.seeds else 0) - 0.38
+        for j, k in enumerate(("q25", "q75")):
+            q = intervals[k]
+            ax.errorbar([x0], [q.estimate * 1e3], yerr=[[(q.estimate - q.lo) * 1e3], [(q.hi - q.estimate) * 1e3]],
+                        fmt="s", ms=4, lw=1.5, capsize=3, color=COLORS["second"],
+                        label=f"the same for seed {highlight}'s quartiles" if j == 0 else None)
+    ax.axhline(0, color=COLORS["muted"], lw=0.8)
+    ax.set_xticks(pos, [f"{s}\n{k:.3f}" for s, k in zip(study.seeds, study.stiffness)])
+    ax.set_xlabel("testbed (seed) / its stiffness scale 1 + e_k")
+    ax.set_ylabel("steady-state error theta1 - x_f (mrad)")
+    legend_outside(ax)
+    ax.set_title(f"{design}: final errors of {E.shape[1]} runs on each of {len(study.seeds)} testbeds, {VT}")
     return fig
 
 
