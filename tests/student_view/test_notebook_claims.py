@@ -350,8 +350,9 @@ def test_14_export_testbed_and_scatter(two_mass, paper_profiles_):
         e1 = virtual_experiments(params, {'nominal': prof['nominal'], 'robust': prof['robust']}, n_runs=10,
                                  seed=1, variation=v)
         std[name] = {d: e1.final_errors(d).std() for d in ('nominal', 'robust')}
-    assert std['stiffness']['robust'] < std['stiffness']['nominal']   # the design is k-robust
+    assert std['stiffness']['robust'] == std['stiffness']['nominal'] == 0.0   # one spring per testbed: no scatter
     assert min(std, key=lambda n: std[n]['nominal']) == 'stiffness'    # what it targets matters least
+    # the k-robust design moving less with the spring: tests/unit/partII/test_testbed_statistics.py
 
 
 def test_15_rigid_pulse_is_papwc(two_mass):

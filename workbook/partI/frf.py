@@ -14,6 +14,11 @@ on a simulated plant:
 * :func:`fit_first_order`: least squares of ``v / u = b / (s + d)`` on the FRF,
   (optionally) through the zero-order hold of the sampled loop: a linear
   (Levy) start, refined by nonlinear least squares weighted by the coherence.
+* :func:`welch_averages`: how many Welch segments an estimate averages.
+* :func:`friction_bias`: the damping a linear fit assigns to viscous plus
+  Coulomb friction (statistical linearisation, Gaussian velocity), and
+  :func:`friction_bias_sweep`: that prediction against the fits over the
+  excitation level.
 """
 from __future__ import annotations
 
@@ -32,7 +37,7 @@ from .plant import DampedMass
 from .study_settings import load_study_settings
 
 __all__ = ["random_binary_signal", "NominalModel", "record", "estimate_frf", "model_frf",
-           "fit_first_order", "FrfFit", "frf_experiment"]
+           "fit_first_order", "FrfFit", "frf_experiment", "welch_averages", "friction_bias", "friction_bias_sweep"]
 
 
 def random_binary_signal(n: int, dt: float, amplitude: float, bit_time: float, seed: int = 0) -> np.ndarray:
@@ -165,6 +170,29 @@ def record(plant: Plant, u, dt: float, velocity_index: int = 1, x0=None) -> np.n
     x0 = np.zeros(plant.n_states) if x0 is None else x0
     res = simulate_sampled(plant, _Playback(u, dt), x0, len(u) * dt, dt)
     return res.x[velocity_index, :-1].copy()
+
+
+def welch_averages(n_samples: int, nperseg: int) -> int:
+    """Segments a Welch estimate with 50 % overlap averages (as :func:`scipy.signal.welch` cuts them).
+
+    Segments of ``nperseg`` samples start every ``nperseg - nperseg // 2``
+    samples; a last, incomplete segment is dropped.
+
+    Parameters
+    ----------
+    n_samples : int
+        Samples used (after the discarded start), >= ``nperseg``.
+    nperseg : int
+        Samples per segment, >= 1.
+
+    Returns
+    -------
+    int
+        ``(n_samples - nperseg) // (nperseg - nperseg // 2) + 1``.
+    """
+    nperseg = check_int(nperseg, "nperseg", 1)
+    n_samples = check_int(n_samples, "n_samples", nperseg)
+    return (n_samples - nperseg) // (nperseg - nperseg // 2) + 1
 
 
 def estimate_frf(u, y, dt: float, nperseg: int, discard: int = 0):
@@ -348,8 +376,10 @@ def frf_experiment(plant: Plant, amplitude: float, settings=None, dt: float = 5e
     Returns
     -------
     dict
-        ``u``, ``y`` (the records), ``f`` (Hz), ``H`` ((mm/s)/(N m)), ``coherence`` and
-        ``fit`` (:class:`FrfFit` of the ZOH model).
+        ``u``, ``y`` (the records), ``f`` (Hz), ``H`` ((mm/s)/(N m)), ``coherence``,
+        ``fit`` (:class:`FrfFit` of the ZOH model), ``sigma_v`` (RMS of ``y`` after
+        the discarded start, mm/s) and ``averages`` (Welch segments averaged,
+        :func:`welch_averages`).
     """
     s = settings or load_study_settings()
     dt = check_positive(dt, "dt")
@@ -357,7 +387,77 @@ def frf_experiment(plant: Plant, amplitude: float, settings=None, dt: float = 5e
     u = random_binary_signal(n, dt, amplitude, s.value("frf_bit_time"),
                              int(s.value("frf_seed")) if seed is None else seed)
     y = record(plant, u, dt, velocity_index)
-    f, H, coh = estimate_frf(u, y, dt, int(round(s.value("frf_segment") / dt)),
-                             discard=int(round(s.value("frf_discard") / dt)))
+    nperseg, skip = int(round(s.value("frf_segment") / dt)), int(round(s.value("frf_discard") / dt))
+    f, H, coh = estimate_frf(u, y, dt, nperseg, discard=skip)
     fit = fit_first_order(f, H, tuple(s.value("frf_band")), coh, dt)
-    return {"u": u, "y": y, "f": f, "H": H, "coherence": coh, "fit": fit}
+    return {"u": u, "y": y, "f": f, "H": H, "coherence": coh, "fit": fit,
+            "sigma_v": float(np.sqrt(np.mean(y[skip:] ** 2))), "averages": welch_averages(n - skip, nperseg)}
+
+
+def friction_bias(d: float, coulomb: float, sigma_v):
+    """Damping that a linear fit assigns to ``d v + a_c sign(v)`` for a Gaussian velocity of RMS ``sigma_v``.
+
+    Statistical linearisation: the best linear stand-in for ``a_c sign(v)``
+    is ``E[a_c sign(v) v] / E[v^2] = a_c sqrt(2 / pi) / sigma_v``, so
+    ``d_eq = d + a_c sqrt(2 / pi) / sigma_v``. It assumes an ideal sign (no
+    regularisation: ``sigma_v`` well above the friction's regularisation
+    velocity) and a Gaussian velocity.
+
+    Parameters
+    ----------
+    d : float
+        Viscous damping (1/s), >= 0.
+    coulomb : float
+        Coulomb level ``a_c`` (mm/s^2 per unit mass), >= 0.
+    sigma_v : float or ndarray
+        RMS velocity (mm/s), > 0.
+
+    Returns
+    -------
+    float or ndarray
+        ``d_eq`` (1/s).
+    """
+    d = check_positive(d, "d", allow_zero=True)
+    coulomb = check_positive(coulomb, "coulomb", allow_zero=True)
+    sv = np.asarray(sigma_v, dtype=float)
+    if not np.all(sv > 0):
+        raise ParameterError(f"sigma_v must be > 0 (mm/s), got {sigma_v}")
+    out = d + coulomb * math.sqrt(2 / math.pi) / sv
+    return float(out) if out.ndim == 0 else out
+
+
+def friction_bias_sweep(make_plant, d: float, coulomb: float, amplitudes, settings=None, dt: float = 5e-4) -> list:
+    """Identified damping against :func:`friction_bias` over the excitation level.
+
+    Parameters
+    ----------
+    make_plant : callable
+        ``make_plant() -> Plant`` (at rest), e.g. the virtual axis without backlash.
+    d : float
+        Its viscous damping (1/s), >= 0.
+    coulomb : float
+        Its Coulomb level (mm/s^2), >= 0.
+    amplitudes : sequence of float
+        Levels of the random binary input (N m), each > 0.
+    settings : ParameterSet, optional
+        Default :func:`~workbook.partI.study_settings.load_study_settings`.
+    dt : float
+        Sample time (s), > 0.
+
+    Returns
+    -------
+    list of dict
+        Per amplitude: ``u0 (N m)``, ``rms v (mm/s)``, ``d fit (1/s)``, ``d_eq (1/s)``,
+        ``fit / d_eq`` (-) and ``kurtosis of v`` (-; 3 for a Gaussian velocity).
+    """
+    s = settings or load_study_settings()
+    skip = int(round(s.value("frf_discard") / check_positive(dt, "dt")))
+    rows = []
+    for amp in amplitudes:
+        e = frf_experiment(make_plant(), check_positive(amp, "amplitudes"), s, dt)
+        y = e["y"][skip:]
+        d_eq = friction_bias(d, coulomb, e["sigma_v"])
+        rows.append({"u0 (N m)": float(amp), "rms v (mm/s)": e["sigma_v"], "d fit (1/s)": e["fit"].d,
+                     "d_eq (1/s)": d_eq, "fit / d_eq": e["fit"].d / d_eq,
+                     "kurtosis of v": float(np.mean(y ** 4) / np.mean(y ** 2) ** 2)})
+    return rows

@@ -17,6 +17,9 @@ assumptions (the ``linear_axis`` parameter set):
   paper's reported zero-crossing velocities (the data set's ``coulomb_from``
   names which: 45 mm/s from -0.2 mm); :func:`crossing_velocity` then predicts
   the other case (paper: about 15 mm/s from -0.6 mm).
+* :func:`backlash_events`: what the motor side does in the backlash during a
+  run (traversals from flank to flank, flank impacts and their energy), on
+  the run resampled between its samples (:func:`fine_states`).
 * :class:`PulseModulatedController`: the impulse law of Part I as in the
   experiment: motor-side encoder (quantised), velocity by backward difference,
   every impulse modulated into pulses of at most ``u_max`` with the same area
@@ -40,7 +43,8 @@ from ..core.validate import check_positive, check_range
 from .controller import SampledImpulseController
 from .ideal import ImpulseLaw
 
-__all__ = ["AxisParameters", "load_linear_axis", "LinearAxis", "identify_coulomb",
+__all__ = ["AxisParameters", "load_linear_axis", "LinearAxis", "fine_states", "count_traversals",
+           "BacklashEvents", "backlash_events", "identify_coulomb",
            "crossing_velocity", "PulseModulatedController", "AxisRun", "draw_runs",
            "free_motion", "controlled_run", "case_runs", "rank_runs"]
 
@@ -325,30 +329,83 @@ class LinearAxis(Plant):
                                                          + self.ripple_phase))
         return level * np.tanh(v_l / p.v_reg)
 
-    def screw_force(self, x) -> float:
+    def penetration(self, delta):
+        """Compression of the screw contact (mm): how far ``delta = x_m - x_l`` lies beyond the gap.
+
+        ``delta - h`` beyond the drive flank (``delta > h``), ``delta + h``
+        beyond the opposite flank (``delta < -h``), 0 inside the gap
+        (``|delta| <= h``), with ``h`` half the backlash: ``delta`` minus
+        ``delta`` clipped to ``[-h, h]``. The one definition of the backlash
+        that :meth:`screw_force`, :meth:`contact_side` and
+        :func:`backlash_events` use.
+
+        Parameters
+        ----------
+        delta : float or ndarray
+            Motor minus carriage position (mm).
+
+        Returns
+        -------
+        float or ndarray
+            The penetration (mm), same shape as ``delta``.
+        """
+        h = self.params.backlash / 2
+        if isinstance(delta, np.ndarray):
+            return delta - np.minimum(np.maximum(delta, -h), h)
+        return delta - min(max(delta, -h), h)
+
+    def contact_side(self, delta):
+        """Which flank of the backlash the motor side touches: +1 drive flank, -1 opposite flank, 0 in the gap.
+
+        Parameters
+        ----------
+        delta : float or ndarray
+            Motor minus carriage position ``x_m - x_l`` (mm).
+
+        Returns
+        -------
+        int or ndarray of int
+            ``sign(penetration(delta))``.
+        """
+        side = np.sign(self.penetration(delta))
+        return side.astype(int) if isinstance(side, np.ndarray) else int(side)
+
+    def screw_force(self, x):
         """Force of the screw on the carriage per unit total mass (mm/s^2); 0 inside the backlash.
 
         Parameters
         ----------
-        x : array_like, shape (4,)
-            State ``(x_m, v_m, x_l, v_l)`` (mm, mm/s).
+        x : array_like, shape (4,) or (4, n)
+            State ``(x_m, v_m, x_l, v_l)`` (mm, mm/s), or ``n`` states side by side.
 
         Returns
         -------
-        float
-            ``k s + c (v_m - v_l)`` in contact, 0 inside the gap (mm/s^2).
+        float or ndarray, shape (n,)
+            ``k s + c (v_m - v_l)`` in contact (``s`` = :meth:`penetration`), 0 inside the gap (mm/s^2).
         """
-        h = self.params.backlash / 2
-        d = x[0] - x[2]
-        if d > h:
-            s = d - h
-        elif d < -h:
-            s = d + h
-        else:
+        s = self.penetration(x[0] - x[2])
+        if isinstance(s, np.ndarray):
+            return np.where(s != 0, self.k * s + self.c * (x[1] - x[3]), 0.0)
+        if s == 0:
             return 0.0
         return self.k * s + self.c * (x[1] - x[3])
 
     def rhs(self, t, x, u):
+        """Right-hand side of the two-inertia model (class docstring); states side by side allowed.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        x : array_like, shape (4,) or (4, n)
+            State ``(x_m, v_m, x_l, v_l)`` (mm, mm/s).
+        u : float or ndarray, shape (n,)
+            Input (N m).
+
+        Returns
+        -------
+        ndarray, shape (4,) or (4, n)
+        """
         p = self.params
         mu = p.motor_share
         f = self.screw_force(x)
@@ -377,6 +434,169 @@ class LinearAxis(Plant):
         s = self.friction(x0, v0) / self.k        # steady deflection that carries the friction
         return np.array([x0, v0, x0 - h - s, v0])
 
+
+
+def fine_states(plant: Plant, x, u, dt: float, n_fine: int = 16) -> np.ndarray:
+    """States between the samples of a sampled run: each interval integrated again in ``n_fine`` RK4 steps.
+
+    Every sample interval ``[t_k, t_k + dt]`` starts from the recorded state
+    ``x_k`` with its held input ``u_k`` and is integrated by ``n_fine``
+    classical RK4 steps of ``plant.rhs`` (all intervals at once, states side
+    by side); the recorded ``x_{k+1}`` closes it, so errors do not accumulate
+    from one interval to the next.
+
+    Parameters
+    ----------
+    plant : Plant
+        A plant whose :meth:`~workbook.core.plant.Plant.rhs` accepts states of
+        shape ``(n_states, n)`` (e.g. :class:`LinearAxis`).
+    x : array_like, shape (n_states, N + 1)
+        Recorded states at the samples.
+    u : array_like, shape (N,)
+        Input held over each sample (plant input unit).
+    dt : float
+        Sample time (s), > 0.
+    n_fine : int
+        RK4 steps per sample interval, >= 1.
+
+    Returns
+    -------
+    ndarray, shape (n_states, N n_fine + 1)
+        States at ``t_k + j dt / n_fine`` (``j = 0 .. n_fine - 1``) and the
+        last recorded state; every ``n_fine``-th column is a recorded sample.
+    """
+    x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    if x.ndim != 2 or u.ndim != 1 or x.shape[1] != len(u) + 1:
+        raise ParameterError(f"x must have shape (n_states, N + 1) for u of shape (N,), got {x.shape} and {u.shape}")
+    dt = check_positive(dt, "dt")
+    if isinstance(n_fine, bool) or not isinstance(n_fine, (int, np.integer)) or n_fine < 1:
+        raise ParameterError(f"n_fine must be an integer >= 1, got {n_fine!r}")
+    h = dt / n_fine
+    n_s, N = x.shape[0], len(u)
+    out = np.empty((n_s, N, n_fine))
+    t = dt * np.arange(N)
+    xi = x[:, :-1].copy()
+    for j in range(n_fine):
+        out[:, :, j] = xi
+        tj = t + j * h
+        k1 = plant.rhs(tj, xi, u)
+        k2 = plant.rhs(tj + h / 2, xi + h / 2 * k1, u)
+        k3 = plant.rhs(tj + h / 2, xi + h / 2 * k2, u)
+        k4 = plant.rhs(tj + h, xi + h * k3, u)
+        xi = xi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return np.concatenate([out.reshape(n_s, N * n_fine), x[:, -1:]], axis=1)
+
+
+def count_traversals(side) -> int:
+    """Backlash traversals in a sequence of contact sides: changes of flank between successive contacts.
+
+    Parameters
+    ----------
+    side : array_like of int
+        Contact side per instant (:meth:`LinearAxis.contact_side`): +1, -1 or
+        0 (in the gap).
+
+    Returns
+    -------
+    int
+        How often the next contact is with the other flank than the last one
+        (instants in the gap are skipped): the motor side left one flank and
+        touched the other.
+    """
+    side = np.asarray(side)
+    touching = side[side != 0]
+    return int(np.count_nonzero(touching[1:] != touching[:-1]))
+
+
+@dataclass(frozen=True)
+class BacklashEvents:
+    """What the motor side did in the backlash during one run (:func:`backlash_events`).
+
+    Energies are per unit total (mass-normalised) inertia: ``(mm/s)^2``,
+    i.e. uJ per kg of the axis's inertia (the virtual axis gives no mass).
+
+    Attributes
+    ----------
+    traversals : int
+        Backlash traversals: the motor side left one flank and next touched
+        the other (:func:`count_traversals`) (-).
+    impact_times : ndarray
+        Time of each impact (s): every instant a flank is touched after the
+        gap (or the other flank).
+    impact_sides : ndarray of int
+        Flank of each impact: +1 drive flank, -1 opposite flank.
+    impact_energies : ndarray
+        Relative kinetic energy at each impact, ``mu (1 - mu) (v_m - v_l)^2 / 2``
+        at the flank (uJ/kg): the energy of the relative motion that the
+        contact takes up (reduced inertia ``mu (1 - mu)`` of the two sides).
+    n_fine : int
+        RK4 steps per sample of the resampling (:func:`fine_states`).
+    """
+
+    traversals: int
+    impact_times: np.ndarray
+    impact_sides: np.ndarray
+    impact_energies: np.ndarray
+    n_fine: int
+
+    @property
+    def impacts(self) -> int:
+        """Number of flank impacts (-)."""
+        return len(self.impact_energies)
+
+    @property
+    def impact_energy(self) -> float:
+        """Sum of the impact energies (uJ/kg)."""
+        return float(np.sum(self.impact_energies))
+
+
+def backlash_events(plant: LinearAxis, x, u, dt: float, n_fine: int = 16) -> BacklashEvents:
+    """Backlash traversals and flank impacts of one sampled run of the virtual axis.
+
+    The run is resampled by :func:`fine_states` (``n_fine`` RK4 steps per
+    sample); at every instant the contact side of ``x_m - x_l`` is taken
+    from :meth:`LinearAxis.contact_side` (the plant's own backlash). An
+    *impact* is an instant in contact with a flank whose predecessor was in
+    the gap or at the other flank; the instant of contact is interpolated
+    linearly in ``x_m - x_l``, the relative velocity ``v_m - v_l`` there is
+    extrapolated linearly from the last two instants in the gap (the contact
+    force sets in at the flank). A *traversal* is a
+    change of flank between successive contacts (:func:`count_traversals`);
+    the run starts in contact (:meth:`LinearAxis.start_state`), so the first
+    flank touched counts against the starting one.
+
+    Parameters
+    ----------
+    plant : LinearAxis
+        The simulated axis.
+    x : array_like, shape (4, N + 1)
+        Recorded states ``(x_m, v_m, x_l, v_l)`` at the samples (mm, mm/s).
+    u : array_like, shape (N,)
+        Input held over each sample (N m).
+    dt : float
+        Sample time (s), > 0.
+    n_fine : int
+        RK4 steps per sample interval of the resampling, >= 1.
+
+    Returns
+    -------
+    BacklashEvents
+    """
+    xf = fine_states(plant, x, u, dt, n_fine)
+    t = dt / n_fine * np.arange(xf.shape[1])
+    delta, dv = xf[0] - xf[2], xf[1] - xf[3]
+    side = plant.contact_side(delta)
+    hit = np.nonzero((side[1:] != 0) & (side[1:] != side[:-1]))[0] + 1
+    flank = side[hit] * plant.params.backlash / 2
+    theta = (flank - delta[hit - 1]) / (delta[hit] - delta[hit - 1])
+    # v_m - v_l at the flank, extrapolated from the gap side (the contact force sets in at the flank: a kink)
+    before = np.maximum(hit - 2, 0)
+    smooth = (side[before] == 0) & (before < hit - 1)
+    v_rel = dv[hit - 1] + np.where(smooth, theta * (dv[hit - 1] - dv[before]), 0.0)
+    mu = plant.params.motor_share
+    return BacklashEvents(traversals=count_traversals(side), impact_times=t[hit - 1] + theta * (t[hit] - t[hit - 1]),
+                          impact_sides=side[hit], impact_energies=0.5 * mu * (1 - mu) * v_rel ** 2, n_fine=int(n_fine))
 
 
 class PulseModulatedController:

@@ -13,9 +13,10 @@ __all__ = ["STUDY_FIELDS", "load_study_settings"]
 
 #: Entries the studies need.
 STUDY_FIELDS = ("u_max_mass", "pulse_dampings", "pulse_widths", "sampling_rates", "noise_sigmas",
-                "noise_seeds", "remedies", "comparison_t_final", "tuning_budget", "tuning_seed",
+                "noise_seeds", "remedies", "comparison_t_final", "tuning_budget", "tuning_seed", "tuning_refine",
                 "axis_runs", "axis_substeps", "frf_record", "frf_segment", "frf_discard", "frf_band", "frf_bit_time",
-                "frf_amplitudes", "frf_seed", "frf_substeps")
+                "frf_amplitudes", "frf_bias_amplitudes", "frf_seed", "frf_substeps", "wear_reversal_fraction",
+                "wear_fine_steps")
 
 
 def load_study_settings(source=None) -> ParameterSet:

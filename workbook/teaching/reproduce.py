@@ -173,7 +173,17 @@ def _partII_times(c: _Context) -> list[Record]:
         _rec("partII.t_min_nominal_T5ms_s", c.design("nominal", 0.005).t_min, None, "s",
              "LP designed directly at the 5 ms loop rate (it lands exactly; the decimated 1 ms profile does not)",
              "10", "exact"),
+        _continuous_rec(c),
     ]
+
+
+def _continuous_rec(c: _Context) -> Record:
+    from ..partII.lp.continuous import continuous_min_time
+    r = continuous_min_time(search=c.design("nominal"))
+    return _rec("partII.t_min_continuous_s", r.t_min, None, "s",
+                f"N = {r.N} samples of a free sample time T* = {r.T_star * 1e3:.5f} ms (the search's N T is "
+                f"{r.t_grid:.3f} s); it converges to about 0.72034 s as T -> 0 (notebook 10)", "10", "bisection",
+                bracket=r.width)
 
 
 def _partII_interior(c: _Context) -> list[Record]:
@@ -219,7 +229,7 @@ def _partII_braking_margin(c: _Context) -> list[Record]:
     p = c.params
     rb = c.get("braking", lambda: min_time(p, braking=True))
     eps = eps_rule(p, 0.01 * p.fc, rb.N)
-    row = margin_row(p, eps, braking=True, fc_errors=(0.01,), k_errors=())
+    row = margin_row(p, eps, braking=True, fc_errors=(0.01,), k_errors=(), bisect=False)
     return [
         _rec("partII.t_min_braking_s", rb.t_min, None, "s",
              "minimum time with braking, -Umax <= u <= Umax (the paper restricts u >= 0, eq. (8)); omega1 > 0 "
@@ -238,15 +248,32 @@ def _partII_braking_margin(c: _Context) -> list[Record]:
     ]
 
 
+def _partII_between(c: _Context) -> list[Record]:
+    from ..partII import between_row, min_time
+    from ..partII.lp.verify import STUDY_BETWEEN
+    p, b = c.params, STUDY_BETWEEN
+    out = [_rec(f"partII.t_min_{name}_between{b}_s", min_time(p, braking=braking, between=b).t_min, None, "s",
+                f"minimum time with omega1 >= eps also at {b} points inside each sample ({name}): the same N "
+                "as with eq. (7) alone", "16", "exact") for name, braking in (("nominal", False), ("braking", True))]
+    for between in (0, b):
+        row = between_row(p, "HIGHS", True, between)
+        out.append(_rec(f"partII.omega1_min_vertex_braking_between{between}_rad_per_s", row.min_omega1_exact, None,
+                        "rad/s", f"lowest omega1 on [T, t_f - T] on the exact plant of the HiGHS dual-simplex "
+                        f"(vertex) braking profile, {between} points inside each sample (on the exact plant it "
+                        + ("lands)" if row.landed else "sticks and misses)"), "16", "solver"))
+    return out
+
+
 def _partII_testbed(c: _Context) -> list[Record]:
     from ..partII.experiments.feedback_runs import feedback_experiments
     from ..partII.experiments.testbed_study import paper_profiles
-    from ..partII.lp.mip import analytic_min_time, mip_min_time
+    from ..partII.lp.mip import analytic_min_time, free_switching_min_time, mip_min_time
     prof = c.get("paper profiles", lambda: paper_profiles(c.params))
     u_loop, T_loop = prof["nominal"]
     st = feedback_experiments(c.params, u_loop, T_loop, n_runs=25, seed=0).summary()
     t_an = analytic_min_time()[0]
-    mip = mip_min_time(N=20)
+    arcs = free_switching_min_time()
+    grid = {N: mip_min_time(N=N) for N in (20, 40, 100)}
     return [
         _rec("partII.mc25_final_error_spread_openloop_rad", st["open_spread"], None, "rad",
              "spread (max - min) of mass 1's final error over 25 seeded virtual runs, nominal LP exported to 5 ms "
@@ -254,9 +281,13 @@ def _partII_testbed(c: _Context) -> list[Record]:
              "14", "lp"),
         _rec("partII.mc25_final_error_spread_feedback_rad", st["closed_spread"], None, "rad",
              "the same runs with the equal-area pulse correction at measured stops (joining Part I)", "15", "lp"),
-        _rec("mip.driessen_sadegh_ex1_t_f_s", mip.t_f, None, "s",
-             f"MILP with a friction-sign binary per step, N = 20 steps; the analytic minimum is {t_an:.4f} s "
-             "(we do not have Driessen & Sadegh's own value)", "15", "bisection", bracket=mip.t_f - mip.t_lo),
+        _rec("mip.driessen_sadegh_ex1_t_f_s", arcs.t_f, None, "s",
+             "minimum time with free switching times (arc sequence fixed, durations free, eq. (M4)): "
+             "(1 + 2 sqrt 7) / 3 s (we do not have Driessen & Sadegh's own value)", "15", "exact"),
+        *[_rec(f"mip.grid_N{N}_t_f_s", g.t_f, None, "s",
+               f"MILP with a friction-sign binary per step on a uniform grid of N = {N} steps (above the "
+               "free-switching optimum, not monotonically in N)", "15", "bisection", bracket=g.t_f - g.t_lo)
+          for N, g in grid.items()],
         _rec("mip.driessen_sadegh_ex1_analytic_s", t_an, None, "s",
              "analytic minimum time of q'' = u - sign(q'), |u| <= 2, (0, 1) -> (-1, 0) (bang-bang)", "15", "exact"),
     ]
@@ -294,6 +325,7 @@ ENTRIES: dict[str, Callable[[_Context], list[Record]]] = {
     "partII.interior": _partII_interior,
     "partII.robustness": _partII_robustness,
     "partII.braking_margin": _partII_braking_margin,
+    "partII.between": _partII_between,
     "partII.experiments.testbed": _partII_testbed,
     "partI": _partI,
 }

@@ -182,7 +182,14 @@ def test_linear_friction_miss_is_the_sensitivity_sum(r):
 
 def test_feedback_halves_the_spread_and_mip_respects_the_analytic_bound(r):
     assert r["partII.mc25_final_error_spread_feedback_rad"].ours <= 0.5 * r["partII.mc25_final_error_spread_openloop_rad"].ours
-    assert r["mip.driessen_sadegh_ex1_t_f_s"].ours >= r["mip.driessen_sadegh_ex1_analytic_s"].ours - 1e-9
+    # the free-switching optimum is the closed form; every uniform grid lies above it (the MILP is exact)
+    assert r["mip.driessen_sadegh_ex1_t_f_s"].ours == pytest.approx((1 + 2 * math.sqrt(7)) / 3, rel=1e-12)
+    for N in (20, 40, 100):
+        assert r[f"mip.grid_N{N}_t_f_s"].ours >= r["mip.driessen_sadegh_ex1_t_f_s"].ours
+    # the LP's continuous minimum time: inside the last sample of the search, near CasADi's 0.720344 s
+    t_c = r["partII.t_min_continuous_s"].ours
+    assert r["partII.t_min_nominal_s"].ours - 1e-3 < t_c <= r["partII.t_min_nominal_s"].ours
+    assert t_c == pytest.approx(0.720344, abs=2e-5)
     # the analytic time (1 + 2 sqrt 7) / 3 s, derived in notebook 15
     assert r["mip.driessen_sadegh_ex1_analytic_s"].ours == pytest.approx((1 + 2 * math.sqrt(7)) / 3, rel=1e-12)
 

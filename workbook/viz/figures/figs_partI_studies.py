@@ -270,6 +270,8 @@ def plot_frf(experiments, dt: float, paper=(22.15, 2.077e4), axes=None):
 def plot_pareto(studies, titles=None, axes=None):
     """Worst-case settling time against worst-case ``int |u| dt``: every tuned set and the impulse laws.
 
+    The sets of a coarse-to-fine search (:attr:`StudyResult.refined`) are drawn as crosses.
+
     Parameters
     ----------
     studies : StudyResult or sequence of StudyResult
@@ -295,6 +297,11 @@ def plot_pareto(studies, titles=None, axes=None):
             pts = np.array([(row[2], row[1]) for row in tr.table if math.isfinite(row[1])])
             if len(pts):
                 ax.plot(pts[:, 0], pts[:, 1] * 1e3, "o", color=c, ms=4, label=f"{name} (grid, tuning plants)")
+            rr = getattr(study, "refined", {}).get(name)           # coarse-to-fine search of the norm-matched set
+            extra = np.array([(row[2], row[1]) for row in (rr.table[len(tr.table):] if rr else [])
+                              if math.isfinite(row[1])])
+            if len(extra):
+                ax.plot(extra[:, 0], extra[:, 1] * 1e3, "x", color=c, ms=5, label=f"{name} (refined)")
         for row, m in zip(study.rows[:len(study.setup.impulse)], ("*", "P")):
             if math.isfinite(row.metrics.settling_time_s):
                 ax.plot(row.metrics.abs_integral, row.metrics.settling_time_s * 1e3, m, color="k", ms=10,
