@@ -340,23 +340,6 @@ class SeedStudy:
         v = self.statistics(design)[check_names([statistic], STATISTICS + ("mean", "min", "max"), "statistic")[0]]
         return 1 + int(np.sum(v > v[self.seeds.index(seed)]))
 
-    def bootstrap(self, design: str, n_boot: int = 2000, level: float = 0.9, seed: int = 0) -> dict:
-        """Cluster bootstrap over the testbeds of the pooled statistics (:func:`bootstrap_statistics`, 2-D).
-
-        Parameters
-        ----------
-        design : str
-        n_boot, level, seed
-            As in :func:`bootstrap_statistics`.
-
-        Returns
-        -------
-        dict
-            ``{statistic: BootstrapInterval}``.
-        """
-        return bootstrap_statistics(self.errors[check_names([design], self.errors, "design")[0]],
-                                    n_boot, level, seed)
-
     def variance_split(self, design: str) -> dict:
         """:func:`variance_split` of the design's errors (rad^2).
 
