@@ -309,13 +309,19 @@ def _partI(c: _Context) -> list[Record]:
     from ..partI.study_settings import load_study_settings
     p, st = load_linear_axis(), load_study_settings()
     amp = max(st.value("frf_amplitudes"))
-    fit = frf.frf_experiment(LinearAxis(p, p.coulomb, n_sub=int(st.value("frf_substeps"))), amp, st, p.dt)["fit"]
+    exp = frf.frf_experiment(LinearAxis(p, p.coulomb, n_sub=int(st.value("frf_substeps"))), amp, st, p.dt)
+    fit = exp["fit"]
+    d_eq = frf.friction_bias(p.D, p.coulomb, exp["sigma_v"])
     out += [_rec("partI.frf_d_per_s", fit.d, 22.15, "1/s",
-                 f"identified on the virtual axis (random binary input, {amp:g} N m) with the ZOH model; the "
-                 "simulation uses the paper's value, so agreement (within 15 %) checks the method, not the paper", "07",
-                 "sim", agree_tol=0.15),
+                 f"identified on the virtual axis (random binary input, {amp:g} N m) with the ZOH model; the axis is "
+                 "built with the paper's 22.15, so this checks the method, not the paper; the excess is the friction "
+                 "bias (partI.frf_d_friction_bias_per_s)", "07", "sim", agree_tol=0.02),
+            _rec("partI.frf_d_friction_bias_per_s", d_eq, None, "1/s",
+                 "damping predicted for that fit by statistical linearisation, d + a_c sqrt(2/pi) / sigma_v at the "
+                 "run's RMS velocity (holds while sigma_v is well above the friction's regularisation velocity)",
+                 "07", "sim"),
             _rec("partI.frf_b", fit.b, 2.077e4, "mm/s^2 per N m",
-                 "gain identified in the same experiment (agrees = within 15 %)", "07", "sim", agree_tol=0.15)]
+                 "gain identified in the same experiment (agrees = within 2 %)", "07", "sim", agree_tol=0.02)]
     return out
 
 
