@@ -76,7 +76,13 @@ def current_umask() -> int:
 
 
 def new_file_mode() -> int:
-    """The mode ``open()`` would give a new file: ``0o666 & ~umask``."""
+    """The mode ``open()`` would give a new file.
+
+    Returns
+    -------
+    int
+        ``0o666 & ~umask`` (e.g. ``0o644`` under umask 022).
+    """
     return 0o666 & ~current_umask()
 
 

@@ -103,18 +103,69 @@ def normalise_unit(unit: str) -> str:
 
 
 def dimension_of(unit: str) -> str | None:
-    """The quantity a unit measures (``"ms"`` -> ``"time"``), or ``None`` for a unit not in the table."""
+    """The quantity a unit measures (``"ms"`` -> ``"time"``).
+
+    Parameters
+    ----------
+    unit : str
+        A unit spelling, e.g. ``"ms"`` or ``"g cm^2"``.
+
+    Returns
+    -------
+    str or None
+        A :data:`DIMENSIONS` key, or ``None`` for a unit not in the table.
+    """
     hit = _BY_UNIT.get(normalise_unit(unit))
     return hit[0] if hit else None
 
 
+def _known_dimension(dimension: str) -> str:
+    """``dimension`` if it is a :data:`DIMENSIONS` key, else a :class:`ParameterError` naming the allowed ones."""
+    if dimension not in DIMENSIONS:
+        raise ParameterError(f"dimension must be one of {sorted(DIMENSIONS)}, got {dimension!r}")
+    return dimension
+
+
 def package_unit(dimension: str, system: str = "SI") -> str:
-    """The unit the package computes a quantity in (``"length"`` -> ``"m"``, or ``"mm"`` for ``"axis_mm"``)."""
-    return UNIT_SYSTEMS[system].get(dimension, DIMENSIONS[dimension][0])
+    """The unit the package computes a quantity in (``"length"`` -> ``"m"``, or ``"mm"`` for ``"axis_mm"``).
+
+    Parameters
+    ----------
+    dimension : str
+        A :data:`DIMENSIONS` key.
+    system : str
+        A :data:`UNIT_SYSTEMS` key: ``"SI"`` or the linear axis's ``"axis_mm"``.
+
+    Returns
+    -------
+    str
+        The unit's spelling in the table.
+    """
+    if system not in UNIT_SYSTEMS:
+        raise ParameterError(f"system must be one of {sorted(UNIT_SYSTEMS)}, got {system!r}")
+    return UNIT_SYSTEMS[system].get(dimension, DIMENSIONS[_known_dimension(dimension)][0])
 
 
 def conversion_factor(unit: str, to: str) -> float:
-    """Factor from ``unit`` to ``to`` (both in the table and of the same quantity): ``value_to = f * value``."""
+    """Factor from ``unit`` to ``to``: ``value_to = f * value``.
+
+    Parameters
+    ----------
+    unit, to : str
+        Unit spellings of the table, of the same quantity.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ParameterError
+        If a unit is not in the table or the two measure different quantities.
+    """
+    for name, u in (("unit", unit), ("to", to)):
+        if dimension_of(u) is None:
+            raise ParameterError(f"{name} {u!r} is not in the unit table; accepted: {', '.join(accepted_units())}")
     a, b = _BY_UNIT[normalise_unit(unit)], _BY_UNIT[normalise_unit(to)]
     if a[0] != b[0]:
         raise ParameterError(f"cannot convert {unit!r} ({a[0]}) to {to!r} ({b[0]})")
@@ -122,10 +173,20 @@ def conversion_factor(unit: str, to: str) -> float:
 
 
 def accepted_units(dimension: str | None = None) -> list[str]:
-    """The spellings accepted for a quantity (all units of the table for ``None``)."""
+    """The spellings accepted for a quantity.
+
+    Parameters
+    ----------
+    dimension : str, optional
+        A :data:`DIMENSIONS` key; ``None`` for every unit of the table.
+
+    Returns
+    -------
+    list of str
+    """
     if dimension is None:
         return sorted(_BY_UNIT)
-    return list(DIMENSIONS[dimension][1])
+    return list(DIMENSIONS[_known_dimension(dimension)][1])
 
 
 @dataclass(frozen=True)
