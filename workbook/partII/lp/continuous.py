@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from ...core.errors import ParameterError, SolverError
 from ...core.validate import check_int, check_positive
 from ..params import TwoMassParameters, load_two_mass
-from .search import MinTimeResult, min_time
+from .search import MinTimeResult, min_time, secant_root
 from .solvers import LPResult, LPSpec, solve_lp
 
 __all__ = ["T_RESOLUTION", "TStep", "ContinuousMinTime", "ConvergenceStudy", "continuous_min_time",
@@ -139,17 +139,6 @@ class ContinuousMinTime:
     def n_solves(self) -> int:
         """LPs solved on ``T`` (the search on ``N`` not counted)."""
         return len(self.history)
-
-
-def _secant(points: dict) -> float | None:
-    """Zero of the line through the two largest infeasible ``T`` with a miss (``None`` if the miss does not fall)."""
-    pts = sorted((T, m) for T, m in points.items() if m is not None and m > 0)
-    if len(pts) < 2:
-        return None
-    (a, ma), (b, mb) = pts[-2], pts[-1]
-    if ma <= mb:
-        return None
-    return b + mb * (b - a) / (ma - mb)
 
 
 def continuous_min_time(params: TwoMassParameters | None = None, design: str = "nominal", T: float | None = None,
@@ -264,7 +253,7 @@ def _refine(spec: LPSpec, N: int, T_hi: float, lp_hi: LPResult, t_grid: float, t
         if T_hi - lo <= tol_T:
             break
         stalls = stalls + 1 if step in ("secant", "nudge") and 2 * (T_hi - lo) > width else 0
-        c, step = _secant(misses), "secant"
+        c, step = secant_root(misses), "secant"
         if c is not None and c < lo + _NUDGE * tol_T and stalls < _STALLS:   # root at (or just below) lo
             c, step = min(lo + _NUDGE * tol_T, 0.5 * (lo + T_hi)), "nudge"      # try to close the bracket
         elif c is None or not lo < c < T_hi or stalls >= _STALLS:

@@ -151,8 +151,21 @@ def _record(lp: LPResult, step: str) -> LPRecord:
                     miss=lp.miss, step=step, feasible=lp.feasible, wall_time=lp.wall_time)
 
 
-def _secant_root(points: dict) -> float | None:
-    """Zero of the line through the two largest infeasible ``N`` with a miss (``None`` if not falling)."""
+def secant_root(points: dict) -> float | None:
+    """Zero of the secant through the two largest infeasible points of a miss curve.
+
+    Parameters
+    ----------
+    points : dict
+        ``{x: miss}`` of the infeasible LPs (``x`` is ``N`` on the search
+        on ``N``, ``T`` on the continuous search); misses ``None`` or ``<= 0`` are skipped.
+
+    Returns
+    -------
+    float or None
+        Where the line reaches ``miss = 0``; ``None`` with fewer than two
+        points or if the miss does not fall between them.
+    """
     pts = sorted((n, mv) for n, mv in points.items() if mv is not None and mv > 0)
     if len(pts) < 2:
         return None
@@ -205,7 +218,7 @@ class _Search:
         return self._unbounded_step(c) if self.state == "unbounded" else self._bracketed_step(c)
 
     def _secant_guess(self) -> int | None:
-        root = _secant_root(self.misses)
+        root = secant_root(self.misses)
         if root is None and self.slope is not None and self.misses.get(self.lo):
             root = self.lo + self.misses[self.lo] / (self.slope * self.T)    # coarse slope, one fine point
         return None if root is None else int(math.ceil(root - 1e-9))
@@ -248,7 +261,7 @@ def _coarse_start(coarse: MinTimeResult, lo: int, T: float) -> tuple[list, float
     """First fine ``N`` and the miss slope (per second) from a coarse search."""
     cm = {r.N: r.miss for r in coarse.history if r.status == "infeasible"}
     t_est, slope = coarse.t_min, None
-    root = _secant_root(cm)
+    root = secant_root(cm)
     if root is not None:
         t_est = min(root * coarse.T, coarse.t_min)
         pts = sorted(n for n, mv in cm.items() if mv)[-2:]
