@@ -9,13 +9,32 @@ from workbook.partII import augmented_model, fc_sensitivity, final_state_k_deriv
 from workbook.core.errors import ParameterError, SolverError
 
 
-def test_discretisation_matches_python_control(params):
+@pytest.mark.parametrize("design", ["nominal", "robust"])
+@pytest.mark.parametrize("T", [1e-5, 1e-3, 5e-3])
+def test_discretisation_matches_python_control(params, design, T):
+    """The expm of the augmented matrix is python-control's ZOH (an independent implementation), to rounding."""
     import control as ct
-    pl = params.plant()
-    Ad, Bd = discretize(pl.A, pl.B, 1e-3)
-    sysd = ct.c2d(ct.ss(pl.A, pl.B.reshape(4, 1), np.eye(4), np.zeros((4, 1))), 1e-3, method="zoh")
+    from workbook.partII.lp.model import continuous_model
+    A, B = (np.asarray(m, dtype=float) for m in continuous_model(params, design)[:2])
+    n = A.shape[0]
+    Ad, Bd = discretize(A, B, T)
+    sysd = ct.c2d(ct.ss(A, B.reshape(n, 1), np.eye(n), np.zeros((n, 1))), T, method="zoh")
     assert np.allclose(Ad, sysd.A, rtol=1e-12, atol=1e-14)
     assert np.allclose(Bd, sysd.B.ravel(), rtol=1e-10, atol=1e-14)
+
+
+def test_search_does_not_import_plotting_or_python_control():
+    """The cold path of `python -m workbook lp`: a search imports neither python-control nor matplotlib.
+
+    (scipy.stats still comes in, through cvxpy's own imports.)
+    """
+    import subprocess
+    import sys
+    code = ("import sys\nfrom workbook.partII import min_time\nmin_time(T=0.005)\n"
+            "print(sorted(m for m in ('control', 'matplotlib', 'scipy.signal') if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
 
 
 def test_lifted_matches_recursion(params):

@@ -20,8 +20,12 @@ DESIGNS = ("nominal", "robust")
 def discretize(A, B, T: float):
     """Exact ZOH discretisation of ``dx/dt = A x + B w``: eq. (3)'s ``A``, ``B``.
 
-    Goes through python-control (``control.ss``, ``control.c2d`` with
-    ``method="zoh"``); the state-space conventions are python-control's.
+    The exponential of the augmented matrix ``[[A, B], [0, 0]] T`` (the
+    sub-sample transition :func:`substep_matrices` at ``tau = T``): bit for bit
+    what python-control's ``control.c2d(control.ss(A, B, I, 0), T,
+    method="zoh")`` returns (a test checks it), without importing
+    python-control (about 0.8 s) on the search's path; the notebooks use
+    python-control where they teach its state-space conventions.
 
     Parameters
     ----------
@@ -51,11 +55,9 @@ def discretize(A, B, T: float):
 
 
 def _zoh(A: np.ndarray, B: np.ndarray, T: float):
-    """ZOH of an already checked ``(A, B)`` at ``T`` through python-control (see :func:`discretize`)."""
-    import control
-    n = A.shape[0]
-    sysd = control.c2d(control.ss(A, B[:, None], np.eye(n), np.zeros((n, 1))), T, method="zoh")
-    return np.asarray(sysd.A, dtype=float), np.asarray(sysd.B, dtype=float).reshape(-1)
+    """ZOH of an already checked ``(A, B)`` at ``T`` (see :func:`discretize`)."""
+    Phi, Gam = _substeps(A, B, np.array([float(T)]))
+    return Phi[0], Gam[0]
 
 
 def substep_matrices(A, B, taus):
