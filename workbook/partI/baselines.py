@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 
-import control as ct
 import numpy as np
 
 from ..core.validate import check_positive
@@ -312,6 +311,7 @@ def pd_gains(omega: float, D_nominal: float) -> tuple[float, float]:
     kp, kd : float
         Gains (1/s^2, 1/s).
     """
+    import control as ct     # imported here: python-control costs about 1 s, and only the gains need it
     omega, D = check_positive(omega, "omega"), check_positive(D_nominal, "D_nominal")
     K = ct.acker(np.array([[0.0, 1.0], [0.0, -D]]), np.array([[0.0], [1.0]]), [-omega, -omega])
     K = np.ravel(K)
@@ -336,6 +336,7 @@ def pid_gains(omega: float, D_nominal: float) -> tuple[float, float, float]:
     kp, ki, kd : float
         Gains (1/s^2, 1/s^3, 1/s).
     """
+    import control as ct     # imported here: python-control costs about 1 s, and only the gains need it
     omega, D = check_positive(omega, "omega"), check_positive(D_nominal, "D_nominal")
     A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -D]])
     K = ct.acker(A, np.array([[0.0], [0.0], [1.0]]), [-omega] * 3)
@@ -363,6 +364,7 @@ def linear_margins(kp: float, kd: float, D: float, ki: float = 0.0) -> dict:
         ``gain margin`` (-, inf if none), ``phase margin (deg)``,
         ``crossover (rad/s)`` and the closed-loop ``poles`` (1/s).
     """
+    import control as ct     # imported here: python-control costs about 1 s, and only the gains need it
     s = ct.tf("s")
     P = 1 / (s * (s + check_positive(D, "D")))
     C = (check_positive(kd, "kd", allow_zero=True) * s ** 2 + check_positive(kp, "kp") * s
