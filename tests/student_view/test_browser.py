@@ -593,7 +593,7 @@ def test_notebook_runs_in_jupyterlab(page, path):
 
 
 def test_live_clips_survive_run_all_and_show_their_own_scenes(lab, page):
-    """Notebook 12 with live clips: after Run All both clips are up, each on its own server and scene."""
+    """Notebook 12 with live clips: after Run All both clips are up, each on its own scene of the kernel's one server."""
     _, _, runtime = lab
     try:
         _run_notebook(page, LIVE_NOTEBOOK)
@@ -609,7 +609,7 @@ def test_live_clips_survive_run_all_and_show_their_own_scenes(lab, page):
         if "12_explorer_partI" in _DURATIONS:   # the same scenes as the static clips, in order
             assert durations == pytest.approx(_DURATIONS["12_explorer_partI"], rel=1e-6)
         started = _meshcat_servers_of(_procs_mentioning(str(runtime)))
-        assert len(started) == 2, f"expected one meshcat server per clip, found {started}"
+        assert len(started) == 1, f"expected one meshcat server for the kernel's clips, found {started}"
     finally:
         _close_notebook(page)
     deadline = time.time() + 15

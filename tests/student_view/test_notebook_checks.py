@@ -98,9 +98,9 @@ def test_expected_errors_and_clips_are_counted():
 
 @pytest.mark.slow
 def test_live_clips_each_show_their_own_scene(monkeypatch):
-    """Live mode: one server per distinct scene, reused for the same scene, and it stays up.
+    """Live mode: one scene per distinct clip, reused for the same clip, all in one server process.
 
-    Each server's own page (meshcat's ``static_html`` of what it holds)
+    Each scene's own page (meshcat's ``static_html`` of what it holds)
     carries the animation of its clip and not that of the other one.
     """
     import base64
@@ -123,7 +123,7 @@ def test_live_clips_each_show_their_own_scene(monkeypatch):
             assert base64.b64encode(umsgpack.packb(anim[0])).decode() in page
             assert base64.b64encode(umsgpack.packb(theirs[0])).decode() not in page
         pids = [s.pid for s in servers.values()]
-        assert set(pids) <= set(server_processes())
+        assert len(set(pids)) == 1 and set(pids) <= set(server_processes())   # one process for both
     finally:
         stop_live_clips()
     deadline = time.time() + 10

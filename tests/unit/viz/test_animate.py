@@ -1,5 +1,7 @@
-"""meshcat ownership: server lifecycle (127.0.0.1, reuse, shutdown), modes, static clips."""
+"""meshcat ownership: server lifecycle (127.0.0.1, reuse, shutdown), scenes, modes, static clips."""
+import base64
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -7,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+import umsgpack
 
 import workbook.viz as animate
 from workbook.partI import numerical_example
@@ -100,6 +103,36 @@ def test_context_manager_kills_server_and_live_matches_static(example_results):
     # same scene, up to the server's per-node bookkeeping (it replays one state per node)
     n_served, n_ours = served.count("handle_command_bytearray"), len(clip.recorder.ordered())
     assert abs(n_served - n_ours) <= 0.05 * n_ours, (n_served, n_ours)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc")
+def test_scenes_share_one_process_and_each_page_holds_its_own_objects():
+    """Two scenes of one server: two pages on 127.0.0.1, each with its own object only, one process."""
+    geometry = animate.scenes.meshcat_server.import_meshcat().geometry
+    with animate.MeshcatServer() as server:
+        other = server.scene()
+        assert other.pid == server.pid and other.web_url != server.web_url
+        assert other.web_url.startswith("http://127.0.0.1:")
+        server.visualizer()["box"].set_object(geometry.Box([1, 2, 3]))
+        other.visualizer()["ball"].set_object(geometry.Sphere(0.5))
+        first, second = server.static_html(), other.static_html()
+        addrs = _listening(server.pid)
+        assert len(addrs) >= 4 and all(a.startswith("0100007F:") for a in addrs), addrs  # 2 scenes x (ZeroMQ, web)
+        # the process holds meshcat's bridge only: numpy (imported by the package and by meshcat's
+        # __init__) is not loaded, no numpy extension module is mapped
+        assert "numpy" not in Path(f"/proc/{server.pid}/maps").read_text()
+        pid = server.pid
+    assert not other.running and _gone(pid)
+    with pytest.raises(RuntimeError, match="stopped"):
+        other.visualizer()
+    # the static pages carry each scene's commands as base64 msgpack: decode and compare the geometry
+    def objects(page):
+        blobs = re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)', page)
+        cmds = [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+        return sorted(c["path"] for c in cmds if c["type"] == "set_object")
+
+    assert objects(first) == ["/meshcat/box"] and objects(second) == ["/meshcat/ball"]
 
 
 @pytest.mark.slow
