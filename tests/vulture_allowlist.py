@@ -23,3 +23,14 @@ TwoMassParameters.T_realtime
 # Field of the verification result meant for readers: the energy-based residual vibration
 # amplitude at t_f (rad), part of the result's repr; no code of the package reads it.
 Verification.residual_tf
+
+# The grader process's import hooks (workbook.teaching.exercises.hidden): called by importlib.
+from workbook.teaching.exercises.hidden import _SnapshotFinder, _SnapshotLoader
+_SnapshotLoader.get_filename
+_SnapshotLoader.get_data
+_SnapshotFinder.find_spec
+
+# Event functions of scipy.integrate.solve_ivp (workbook.teaching.peers): solve_ivp reads these attributes.
+from workbook.teaching import peers
+peers._stop_event(1).terminal
+peers._stop_event(1).direction

@@ -252,19 +252,74 @@ def _stickslip_rows(repeat: int):
     return rows
 
 
+def _peer_rows(repeat: int):
+    """The workbook next to what a user would write instead (:mod:`workbook.teaching.peers`), in one run.
+
+    Exact stick-slip simulation vs ``solve_ivp`` (DOP853, restarted at every
+    hold and mode change) on the same profiles, final states compared; the
+    warm minimum-time search vs ``linprog`` (HiGHS interior point) with plain
+    bisection, minimum ``N`` compared; and whole processes, cold:
+    ``python -m workbook lp`` vs the ``linprog`` script (interleaved, best of
+    ``repeat``; goal: at most 0.6 times the script's time).
+    """
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+    from ..partII import decimate, load_two_mass, min_time, simulate_stickslip
+    from .peers import linprog_min_time, stickslip_solve_ivp
+    p = load_two_mass()
+    nominal = min_time(p)
+    rows = []
+    for label, u, T, plant in (("1 ms profile, nominal plant", nominal.u, 1e-3, p.plant()),
+                               ("5 ms export, +2 % k", decimate(nominal.u, 5), 5e-3, p.plant(k=1.02 * p.k))):
+        t_f = len(u) * T + 0.5
+        ours = best_of(lambda: simulate_stickslip(plant, u, T, t_final=t_f), repeat)
+        peer = best_of(lambda: stickslip_solve_ivp(plant, u, T, t_final=t_f), max(1, repeat // 2))
+        diff = np.abs(stickslip_solve_ivp(plant, u, T, t_final=t_f)
+                      - simulate_stickslip(plant, u, T, t_final=t_f).final_state).max()
+        rows.append((f"Peers: exact stick-slip, {label}", ours, None,
+                     f"solve_ivp DOP853 {peer * 1e3:.0f} ms: {peer / ours:.1f}x faster; final states within {diff:.1e}"))
+    n = [None]
+    ours = best_of(lambda: min_time(p), repeat)
+    peer = best_of(lambda: n.__setitem__(0, linprog_min_time(p)), 1)
+    rows.append(("Peers: warm min-time search T=1 ms", ours, None,
+                 f"linprog (HiGHS ipm) + bisection {peer:.2f} s: {peer / ours:.1f}x faster; N {nominal.N} vs {n[0]}"))
+    with tempfile.TemporaryDirectory() as tmp:
+        script = Path(tmp) / "linprog_peer.py"
+        script.write_text(linprog_min_time(p, source=True), encoding="utf-8")
+        cmds = {"workbook": [sys.executable, "-m", "workbook", "lp", "--out", str(Path(tmp) / "u.csv")],
+                "peer": [sys.executable, str(script)]}
+        best = {k: float("inf") for k in cmds}
+        for _ in range(max(3, repeat)):
+            for name, cmd in cmds.items():          # interleaved: both see the same load
+                t0 = time.perf_counter()
+                subprocess.run(cmd, check=True, capture_output=True, timeout=600)
+                best[name] = min(best[name], time.perf_counter() - t0)
+    rows.append(("Peers: cold process, python -m workbook lp (T = 1 ms)", best["workbook"], 0.6 * best["peer"],
+                 f"linprog script {best['peer']:.2f} s: ratio {best['workbook'] / best['peer']:.2f} (goal <= 0.6)"))
+    import importlib.util
+    casadi = importlib.util.find_spec("casadi") is not None
+    rows.append(("Peers: CasADi", float("nan"), None, "installed, but no CasADi peer is written yet" if casadi
+                 else "not installed (not a dependency): not compared"))
+    return rows
+
+
 #: Sections in print order; later parts append theirs.
 SECTIONS: list[Callable[[int], list]] = [_reference_rows, _partI_rows, _explorer_rows, _explorer_partII_rows,
                                          _partII_rows,
                                          _stickslip_rows]
 
 
-def run(quick: bool = False) -> list:
+def run(quick: bool = False, peers: bool = False) -> list:
     """Run every section, print the table and return the rows.
 
     Parameters
     ----------
     quick : bool
         One repetition per row instead of five.
+    peers : bool
+        Only the comparison with what a user would write instead (:func:`_peer_rows`).
 
     Returns
     -------
@@ -274,10 +329,11 @@ def run(quick: bool = False) -> list:
     repeat = 1 if quick else 5
     rows = []
     print(f"{'benchmark':64s} {'time':>10s} {'goal':>9s}  note")
-    for section in SECTIONS:
+    for section in ([_peer_rows] if peers else SECTIONS):
         for name, sec, goal, note in section(repeat):
             rows.append((name, sec, goal, note))
             goal_s = "-" if goal is None else f"<= {goal * 1e3:.0f} ms" if goal < 1 else f"<= {goal:g} s"
             ok = "" if goal is None else ("  ok" if sec <= goal else "  MISSED")
-            print(f"{name:64s} {sec * 1e3:8.1f} ms {goal_s:>9s}  {note}{ok}", flush=True)
+            shown = "       - ms" if sec != sec else f"{sec * 1e3:8.1f} ms"           # nan: nothing timed
+            print(f"{name:64s} {shown} {goal_s:>9s}  {note}{ok}", flush=True)
     return rows
