@@ -85,3 +85,10 @@ def test_grid_convergence_is_not_monotone():
     assert ex[100] < ex[120] and ex[100] < ex[160]
     assert a.t_f + ex[100] == pytest.approx(2.0999, abs=3e-4)
     assert a.t_f + ex[160] == pytest.approx(2.1062, abs=3e-4)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_free_switching_does_not_depend_on_the_starts(seed):
+    """SLSQP may stop with a remnant arc (e.g. 1.5 ms of forward push, t_f 2.1008 s); the polish closes it."""
+    a = free_switching_min_time(arcs=((1, 1), (-1, 1), (-1, -1), (1, -1), (-1, -1)), n_starts=2, seed=seed)
+    assert a.polished and a.t_f == pytest.approx(T_EXACT, abs=1e-12)

@@ -505,14 +505,38 @@ def _nlp_durations(p: MIPProblem, u: np.ndarray, signs: tuple, n_starts: int, se
     return np.where(best > 1e-7, best, 0.0)
 
 
+#: Arcs shorter than this fraction of the NLP's total time may be a local optimum's remnant: the polish
+#: also tries the sequence without them (SLSQP can stop with such an arc instead of closing it).
+_SHORT_ARC = 0.05
+
+
 def _polish(p: MIPProblem, u: np.ndarray, signs: tuple, tau: np.ndarray) -> tuple[np.ndarray, bool]:
-    """Solve the active constraints of (M4) for the durations in use (end state; v = 0 where the sign changes)."""
+    """Solve the active constraints of (M4) for the durations in use (end state; v = 0 where the sign changes).
+
+    The arcs in use are those of ``tau``, and also every choice of its short
+    arcs (below :data:`_SHORT_ARC` of the total) left out; the shortest exact
+    solution that keeps every constraint wins. ``(tau, False)`` if none does.
+    """
+    from itertools import combinations
+    base = [int(j) for j in np.flatnonzero(tau)]
+    short = [j for j in base if tau[j] < _SHORT_ARC * tau.sum()][:6]
+    best = None
+    for r in range(len(short) + 1):
+        for dropped in combinations(short, r):
+            live = [j for j in base if j not in dropped]
+            cand = _solve_active(p, u, signs, tau, live)
+            if cand is not None and (best is None or cand.sum() < best.sum()):
+                best = cand
+    return (tau, False) if best is None else (best, True)
+
+
+def _solve_active(p: MIPProblem, u: np.ndarray, signs: tuple, tau: np.ndarray, live: list):
+    """Durations of the arcs ``live`` (the others 0) meeting the active constraints exactly, or ``None``."""
     from scipy.optimize import root
     m = len(signs)
-    live = np.flatnonzero(tau)
-    stops = [j for j in range(1, m) if signs[j] != signs[j - 1] and tau[j - 1] > 0 and tau[j] > 0]
-    if len(live) != 2 + len(stops):                   # not as many active constraints as durations in use
-        return tau, False
+    stops = [b for a, b in zip(live, live[1:]) if signs[a] != signs[b]]    # v = 0 where the sign changes
+    if not live or len(live) != 2 + len(stops):        # not as many active constraints as durations in use
+        return None
 
     def full(x):
         t = np.zeros(m)
@@ -523,11 +547,11 @@ def _polish(p: MIPProblem, u: np.ndarray, signs: tuple, tau: np.ndarray) -> tupl
         q, v = _arc_states(full(x), u, signs, p.q0, p.v0, p.f)
         return np.r_[q[-1] - p.qf, v[-1], v[stops]]
 
-    sol = root(active, tau[live], method="hybr", options={"xtol": 1e-15})
+    start = tau[live] + (tau.sum() - tau[live].sum()) / len(live)      # the dropped time spread over the rest
+    sol = root(active, start, method="hybr", options={"xtol": 1e-15})
     cand = full(sol.x)
-    if sol.success and _arc_residual(cand, u, signs, p) < 1e-12:
-        return cand, True
-    return tau, False
+    # the residual decides, not sol.success: hybr reports "xtol too small" at a root exact to rounding
+    return cand if _arc_residual(cand, u, signs, p) < 1e-12 else None
 
 
 def grid_distances(instants, t_f: float, N: int) -> np.ndarray:
