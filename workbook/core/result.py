@@ -14,7 +14,10 @@ import numpy as np
 from .errors import ParameterError
 from .validate import check_int, check_positive
 
-__all__ = ["TimeResponse"]
+__all__ = ["TimeResponse", "MAX_DENSE_POINTS"]
+
+#: Most points :meth:`TimeResponse.dense` makes (about 400 MB for 4 states): a plot needs a few thousand.
+MAX_DENSE_POINTS = 10_000_000
 
 
 class TimeResponse:
@@ -107,7 +110,7 @@ class TimeResponse:
         Parameters
         ----------
         n : int
-            Number of uniform points, >= 2.
+            Number of uniform points, in ``[2, MAX_DENSE_POINTS]``.
         t_end : float, optional
             Last time (s), default :attr:`t_final`.
 
@@ -118,7 +121,7 @@ class TimeResponse:
         x : ndarray
             States, shape ``(n_states, len(t))``.
         """
-        n = check_int(n, "n", 2)
+        n = check_int(n, "n", 2, MAX_DENSE_POINTS)
         t_end = self.t_final if t_end is None else min(check_positive(t_end, "t_end"), self.t_final)
         bp = self.breakpoints()
         t = np.union1d(np.linspace(float(self.t[0]), t_end, n), bp[bp <= t_end])

@@ -21,8 +21,9 @@ from .validate import check_positive
 
 __all__ = ["MAX_SAMPLES", "SampledResult", "simulate_sampled"]
 
-#: Largest number of samples one simulation may take (about 1.6 GB of states for 4 states).
-MAX_SAMPLES = 50_000_000
+#: Largest number of samples one simulation may take: about 160 MB of states for 4 states and, at the
+#: 1.6-3 microseconds per sample of the Python loop, 8-15 s (50 million took over 70 s).
+MAX_SAMPLES = 5_000_000
 
 
 @dataclass

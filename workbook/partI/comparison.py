@@ -39,7 +39,7 @@ import numpy as np
 
 from ..core.errors import ParameterError
 from ..core.sampled import simulate_sampled
-from ..core.validate import check_finite_array, check_int, check_positive
+from ..core.validate import check_choice, check_finite_array, check_int, check_positive
 from .baselines import (BangBangController, EncoderSensor, PDController, PIDController,
                         SlidingModeController, pd_gains, pid_gains)
 from .linear_axis import LinearAxis, backlash_events
@@ -557,8 +557,7 @@ def refine(candidate: Candidate, plants, x0, t_final: float, dt: float, band: fl
     seen = {_key(r[0]) for r in table}
     axes = {}
     for name, (values, scale) in candidate.axes.items():
-        if scale not in ("log", "lin"):
-            raise ParameterError(f"axes[{name!r}] scale must be 'log' or 'lin', got {scale!r}")
+        check_choice(scale, ("log", "lin"), f"axes[{name!r}] scale")
         v = np.sort(np.asarray(values, dtype=float))
         if scale == "log" and v[0] <= 0:
             raise ParameterError(f"axes[{name!r}] on a log scale needs positive values, got {v[0]}")

@@ -8,7 +8,7 @@ import numpy as np
 from ..core.errors import ParameterError
 from ..core.params import ParameterSet, load_parameters
 from ..core.sampled import simulate_sampled
-from ..core.validate import check_finite_array, check_positive, check_range
+from ..core.validate import check_choice, check_finite_array, check_positive, check_range
 from .controller import SampledImpulseController
 from .ideal import ImpulseLaw, simulate_ideal
 from .plant import DampedMass, sinusoidal_damping
@@ -77,8 +77,7 @@ class NumericalExample:
         -------
         ImpulseLaw
         """
-        if kind not in ("ideal", "sampled"):
-            raise ParameterError(f"kind must be 'ideal' or 'sampled', got {kind!r}")
+        check_choice(kind, ("ideal", "sampled"), "kind")
         kw = dict(alpha=alpha, beta=self.beta,
                   v_stop=self.v_stop_ideal if kind == "ideal" else self.v_stop_sampled,
                   x_deadband=self.x_deadband, v_deadband=self.v_deadband)
@@ -155,8 +154,7 @@ def example_run(alpha: float, beta: float, D_min: float, D_max: float, x0, v_sto
     -------
     HybridResult or SampledResult
     """
-    if kind not in RUN_KINDS:
-        raise ParameterError(f"kind must be one of {RUN_KINDS}, got {kind!r}")
+    check_choice(kind, RUN_KINDS, "kind")
     plant = sinusoidal_damping(D_min, D_max, t_final)
     law = ImpulseLaw(alpha=alpha, beta=beta, v_stop=v_stop, x_deadband=x_deadband,
                      v_deadband=v_stop, max_impulses=2000)

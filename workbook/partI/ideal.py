@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
+from ..core.errors import ParameterError, ParameterTypeError, SimulationError
 from ..core.result import TimeResponse
 from ..core.validate import check_int, check_positive, check_range
 from .plant import DampedMass
@@ -28,6 +28,10 @@ TERMINATIONS = {
     "max_impulses": "the impulse limit (max_impulses) was reached, a guard against endless impulsing: the "
                     "law stops impulsing",
 }
+
+
+#: Below this ``D t`` the closed forms use their undamped limits (a subnormal damping would round them to 0).
+_TINY = 1e-200
 
 
 @dataclass(frozen=True)
@@ -213,7 +217,9 @@ class HybridResult(TimeResponse):
         tau = t - self.seg_t[i]
         D, x0, v0 = self.seg_D[i], self.seg_x[i], self.seg_v[i]
         e = np.exp(-D * tau)
-        out = np.vstack([x0 + v0 * (-np.expm1(-D * tau)) / D, v0 * e])
+        z = D * tau                    # (1 - e^{-z}) / D is tau where z underflows (a subnormal D)
+        g = np.where(z < _TINY, tau, -np.expm1(-z) / D)
+        out = np.vstack([x0 + v0 * g, v0 * e])
         return out[:, 0] if scalar else out
 
     def dense(self, n: int = 2000, t_end: float | None = None):
@@ -258,6 +264,8 @@ def _time_to_crossing(x: float, v: float, D: float) -> float:
     r = x * D / v  # in (-1, 0) when reachable
     if r <= -1.0:
         return math.inf
+    if -r < _TINY:        # r underflowed (a subnormal D): the undamped limit, exact to the ratio r
+        return -x / v
     return -math.log1p(r) / D
 
 
@@ -309,7 +317,7 @@ def simulate_ideal(plant: DampedMass, law: ImpulseLaw, x0, t_final: float) -> Hy
             tau_s = math.inf
         tau = min(tau_c, tau_s, t_end - t)
         # free motion over tau (eq. (14), case (c))
-        g = -math.expm1(-D * tau) / D
+        g = tau if D * tau < _TINY else -math.expm1(-D * tau) / D
         x, v = x + v * g, v * math.exp(-D * tau)
         t = t + tau
         if tau == tau_c:
@@ -337,6 +345,10 @@ def simulate_ideal(plant: DampedMass, law: ImpulseLaw, x0, t_final: float) -> Hy
         if active and res.n_events >= law.max_impulses:
             active = False
             res.termination = "max_impulses"
+        if not (math.isfinite(x) and math.isfinite(v)):
+            raise SimulationError(f"the state became non-finite at t = {t:.6g} s (x = {x}, v = {v}): "
+                                  f"beta = {law.beta:g} 1/s, alpha = {law.alpha:g} and x0 = {state.tolist()} are "
+                                  "outside the range where the impulses are representable")
         if t >= t_final:
             break
         seg.append((t, x, v, float(plant.damping(t))))

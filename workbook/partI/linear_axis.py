@@ -39,7 +39,7 @@ from ..core.params import ParameterSet, load_parameters
 from ..core.plant import Plant
 from ..core.roots import bracketed_root
 from ..core.sampled import SampledResult, simulate_sampled
-from ..core.validate import check_positive, check_range
+from ..core.validate import check_int, check_positive, check_range
 from .controller import SampledImpulseController
 from .ideal import ImpulseLaw
 
@@ -305,9 +305,7 @@ class LinearAxis(Plant):
         w2 = 2 * math.pi * self.f2
         self.k = w2 ** 2 * mu * (1 - mu)
         self.c = 2 * params.zeta2 * w2 * mu * (1 - mu)
-        if isinstance(n_sub, bool) or not isinstance(n_sub, int) or n_sub < 1:
-            raise ParameterError(f"n_sub must be an integer >= 1, got {n_sub!r}")
-        self.rk4_substeps = n_sub     # Plant.step: RK4 (backlash and friction are nonlinear)
+        self.rk4_substeps = check_int(n_sub, "n_sub", 1)     # Plant.step: RK4 (backlash and friction are nonlinear)
 
     def friction(self, x_l, v_l):
         """Carriage friction per unit total mass (mm/s^2): regularised Coulomb with ripple.
@@ -470,8 +468,7 @@ def fine_states(plant: Plant, x, u, dt: float, n_fine: int = 16) -> np.ndarray:
     if x.ndim != 2 or u.ndim != 1 or x.shape[1] != len(u) + 1:
         raise ParameterError(f"x must have shape (n_states, N + 1) for u of shape (N,), got {x.shape} and {u.shape}")
     dt = check_positive(dt, "dt")
-    if isinstance(n_fine, bool) or not isinstance(n_fine, (int, np.integer)) or n_fine < 1:
-        raise ParameterError(f"n_fine must be an integer >= 1, got {n_fine!r}")
+    n_fine = check_int(n_fine, "n_fine", 1)
     h = dt / n_fine
     n_s, N = x.shape[0], len(u)
     out = np.empty((n_s, N, n_fine))
@@ -723,9 +720,8 @@ def draw_runs(params: AxisParameters, n: int, seed: int = 0) -> list[AxisRun]:
     -------
     list of AxisRun
     """
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ParameterError(f"n must be an integer >= 1, got {n!r}")
-    rng = np.random.default_rng(seed)
+    n = check_int(n, "n", 1)
+    rng = np.random.default_rng(check_int(seed, "seed", 0))
     s = params.spread
     a = params.coulomb
     return [AxisRun(coulomb=a * (1 + s["coulomb"] * rng.uniform(-1, 1)), ripple=s["position_ripple"],

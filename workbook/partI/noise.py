@@ -21,9 +21,9 @@ import math
 
 import numpy as np
 
-from ..core.errors import ParameterError, ParameterTypeError
+from ..core.errors import ParameterTypeError
 from ..core.sampled import simulate_sampled
-from ..core.validate import check_int, check_positive
+from ..core.validate import check_choice, check_int, check_positive
 from .controller import SampledImpulseController
 from .ideal import ImpulseLaw
 from .pulses import PulseModulator
@@ -81,11 +81,8 @@ class MeasuredController:
         if not isinstance(inner, (SampledImpulseController, PulseModulator)):
             raise ParameterTypeError("inner must be a SampledImpulseController or a PulseModulator, "
                                      f"got {type(inner).__name__}")
-        if velocity not in _VELOCITY:
-            raise ParameterError(f"velocity must be one of {_VELOCITY}, got {velocity!r}")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-            raise ParameterTypeError(f"seed must be an integer, got {type(seed).__name__} {seed!r}")
-        self.inner, self.dt, self.velocity, self.seed = inner, inner.dt, velocity, int(seed)
+        check_choice(velocity, _VELOCITY, "velocity")
+        self.inner, self.dt, self.velocity, self.seed = inner, inner.dt, velocity, check_int(seed, "seed", 0)
         self.sigma_x = check_positive(sigma_x, "sigma_x", allow_zero=True)
         self.sigma_v = check_positive(sigma_v, "sigma_v", allow_zero=True)
         self.tau_filter = check_positive(tau_filter, "tau_filter", allow_zero=True)

@@ -9,10 +9,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.plant import Plant
-from ..core.validate import check_finite_array, check_positive
+from ..core.validate import check_finite_array, check_int, check_positive, check_size
 from ..core.errors import ParameterError
 
 __all__ = ["PiecewiseConstantDamping", "DampedMass", "sinusoidal_damping", "random_damping", "design_plants"]
+
+#: Most steps :meth:`PiecewiseConstantDamping.staircase` makes (about 50 MB of breakpoints and values).
+MAX_STEPS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -90,10 +93,17 @@ class PiecewiseConstantDamping:
         -------
         PiecewiseConstantDamping
             Breakpoints at ``step, 2 step, ...``; the last value holds on beyond ``t_end``.
+
+        Raises
+        ------
+        ParameterError
+            If ``step`` or ``t_end`` is not positive, or ``t_end / step`` exceeds
+            :data:`MAX_STEPS` (refused before anything is allocated).
         """
-        check_positive(step, "step")
-        check_positive(t_end, "t_end")
-        n = int(round(t_end / step))
+        step = check_positive(step, "step")
+        t_end = check_positive(t_end, "t_end")
+        n = check_size(round(t_end / step), f"a damping profile of t_end = {t_end:g} s in steps of {step:g} s",
+                       MAX_STEPS, bytes_each=48.0, what="steps")
         starts = step * np.arange(n)
         vals = np.asarray(func(starts), dtype=float)
         return cls(tuple(starts[1:]), tuple(vals), description)
@@ -248,8 +258,12 @@ class DampedMass(Plant):
         x, v : float
             Position (m) and velocity (m/s) after ``h``.
         """
-        e = math.exp(-D * h)
-        g = -math.expm1(-D * h) / D  # (1 - e^{-Dh}) / D, accurate for small D h
+        z = D * h
+        e = math.exp(-z)
+        if z < 1e-8:                 # a tiny (or subnormal) D: the series of the same solution, no u / D
+            g = h * (1.0 - z / 2)    # (1 - e^{-Dh}) / D
+            return x0 + v0 * g + u * h * h * (0.5 - z / 6), v0 * e + u * g
+        g = -math.expm1(-z) / D  # (1 - e^{-Dh}) / D, accurate for small D h
         vbar = u / D
         return x0 + vbar * h + (v0 - vbar) * g, vbar + (v0 - vbar) * e
 
@@ -299,8 +313,9 @@ class DampedMass(Plant):
         x0 = self.check_state(x0)
         D = float(self.damping(0.0)) if D is None else check_positive(D, "D")
         t = np.asarray(t, dtype=float)
-        e = np.exp(-D * t)
-        return np.vstack([x0[0] + x0[1] * (1 - e) / D, x0[1] * e])
+        z = D * t
+        g = np.where(z < 1e-200, t, -np.expm1(-z) / D)      # (1 - e^{-Dt}) / D; t where D t underflows
+        return np.vstack([x0[0] + x0[1] * g, x0[1] * np.exp(-z)])
 
     def equilibrium_set(self, x0: Sequence[float]) -> tuple[float, float]:
         """Interval of rest positions ``E_x`` reachable by free motion (Fig. 1).
@@ -381,6 +396,10 @@ def random_damping(seed: int, D_min: float = 20.0, D_max: float = 35.0, t_end: f
     DampedMass
         With a :class:`~workbook.partI.PiecewiseConstantDamping` profile and the bounds of eq. (2).
     """
+    seed = check_int(seed, "seed", 0)
+    D_min, D_max = check_positive(D_min, "D_min"), check_positive(D_max, "D_max")
+    if not D_min < D_max:
+        raise ParameterError(f"D_min must be < D_max, got D_min={D_min} >= D_max={D_max}")
     rng = np.random.default_rng(seed)
     prof = PiecewiseConstantDamping.staircase(lambda t: rng.uniform(D_min, D_max, len(t)), t_end, step,
                                               description=f"uniform random in [{D_min:g}, {D_max:g}] 1/s, "

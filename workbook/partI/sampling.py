@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..core.sampled import simulate_sampled
-from ..core.validate import check_finite_array, check_positive, check_range
+from ..core.validate import check_finite_array, check_positive, check_range, check_sequence
 from .controller import SampledImpulseController
 from .example import NumericalExample, numerical_example
 from .ideal import simulate_ideal
@@ -190,8 +190,9 @@ def sampling_sweep(rates, ex: NumericalExample | None = None, alphas=None) -> li
         ``prediction valid`` (``|v_cross| dt`` below the band).
     """
     ex = ex or numerical_example()
-    alphas = ex.alphas if alphas is None else tuple(check_range(a, "alphas", 0.5, 1.0) for a in alphas)
-    rates = [check_positive(r, "rates") for r in np.atleast_1d(rates)]
+    alphas = ex.alphas if alphas is None else tuple(check_range(a, "alphas", 0.5, 1.0)
+                                                    for a in check_sequence(alphas, "alphas", example="[0.9]"))
+    rates = [check_positive(r, "rates") for r in check_sequence(rates, "rates", example="[1000.0]")]
     rows = []
     for a in alphas:
         _, v_c, D_c = first_crossing(ex, a)
@@ -233,7 +234,7 @@ def amplitude_sweep(u_maxes, alpha: float, ex: NumericalExample | None = None, h
     """
     ex = ex or numerical_example()
     rows = []
-    for u_max in u_maxes:
+    for u_max in check_sequence(u_maxes, "u_maxes", example="[None, 2e4]"):
         mod = PulseModulator(SampledImpulseController(ex.law(alpha, "sampled"), ex.dt), u_max=u_max,
                              shape=shape, holdoff=holdoff)
         res = simulate_sampled(ex.plant, mod, ex.x0, ex.t_final, ex.dt)
@@ -332,7 +333,8 @@ def pulse_width_table(alpha: float, Ds, widths, dt: float, v_cross: float = 10.0
     from .pulses import orbit_ratio, position_advance, velocity_ratio_pulse
     dt = check_positive(dt, "dt")
     rows = []
-    for D in Ds:
+    widths = check_sequence(widths, "widths", example="[1e-4, 5e-4]")
+    for D in check_sequence(Ds, "Ds", example="[20.0, 35.0]"):
         for w in widths:
             n = max(1, int(round(check_positive(w, "widths") / dt)))
             r = crossing_experiment(alpha, D, dt, v_cross, 0.5, 2 * alpha * v_cross / (n * dt), "uniform")
@@ -372,7 +374,9 @@ def orbit_ratio_table(alpha: float, Ds, rates, phases=(0.1, 0.5, 0.9), v_cross: 
     """
     from .pulses import orbit_ratio
     rows = []
-    for D in Ds:
+    rates, phases = (check_sequence(rates, "rates", example="[1000.0]"),
+                     check_sequence(phases, "phases", example="(0.5,)"))
+    for D in check_sequence(Ds, "Ds", example="[20.0, 35.0]"):
         for rate in rates:
             dt = 1.0 / check_positive(rate, "rates")
             for ph in phases:

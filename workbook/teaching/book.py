@@ -303,7 +303,26 @@ async def _execute_one(path: Path, cell_timeout: int, notebook_timeout: float, s
         return nb, sec, failure
 
 
+def _quiet_stopped_kernels(loop, context) -> None:
+    """Loop exception handler: drop nbclient's polls failing on a kernel we stopped, report the rest.
+
+    A notebook stopped at its time limit has its kernel client and sockets
+    removed while nbclient's background polls (``_async_poll_kernel_alive``,
+    ``_async_poll_*``) still run; they then fail on an assertion or a closed
+    ZMQ socket, and asyncio would print their tracebacks before the book's own
+    clear line. Any other exception is reported as usual.
+    """
+    task, exc = context.get("future"), context.get("exception")
+    coro = getattr(task, "get_coro", lambda: None)() if task is not None else None
+    poll = getattr(coro, "__qualname__", "").rpartition(".")[2].startswith("_async_poll")
+    closed = isinstance(exc, AssertionError) or any(c.__name__ == "ZMQError" for c in type(exc).__mro__)
+    if poll and closed:
+        return
+    loop.default_exception_handler(context)
+
+
 async def _execute_all(paths, cell_timeout, notebook_timeout, workers, progress):
+    asyncio.get_running_loop().set_exception_handler(_quiet_stopped_kernels)
     slots = asyncio.Semaphore(workers)
     tasks = [asyncio.ensure_future(_execute_one(p, cell_timeout, notebook_timeout, slots, progress))
              for p in paths]

@@ -15,7 +15,7 @@ from workbook.partII.lp.solvers import LPSpec, solve_lp
     ("design", "fancy", ParameterError, r"design must be one of \('nominal', 'robust'\), got 'fancy'"),
     ("T", -1e-3, ParameterError, r"T must be > 0, got -0.001"),
     ("T", "1 ms", ParameterTypeError, r"T must be a real number"),
-    ("form", "dense", ParameterError, r"form must be 'sparse' or 'lifted', got 'dense'"),
+    ("form", "dense", ParameterError, r"form must be one of \('sparse', 'lifted'\), got 'dense'"),
     ("block", 0, ParameterError, r"block must be an integer >= 1, got 0"),
     ("block", 2.0, ParameterTypeError, r"block must be an integer >= 1"),
     ("eps_velocity", -1e-4, ParameterError, r"eps_velocity must be >= 0"),

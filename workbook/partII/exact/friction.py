@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core.errors import ParameterError
-from ...core.validate import check_positive, finite_result
+from ...core.validate import check_bool, check_positive, finite_result
 
 __all__ = ["SLIP_POS", "SLIP_NEG", "STICK", "MODE_NAMES", "FrictionLaw", "rigid_pulse_displacement",
            "pwc_pulse_width", "papwc_pulse", "RigidBound", "rigid_body_min_time", "bang_bound"]
@@ -357,7 +357,7 @@ def rigid_body_min_time(J: float, Umax: float, fc: float, x_f: float, braking: b
     x_f = check_positive(x_f, "x_f")
     if Umax <= fc:
         raise ParameterError(f"Umax must be > fc = {fc} N m (else nothing moves), got {Umax}")
-    return bang_bound(J, Umax, fc, x_f, bool(braking))
+    return bang_bound(J, Umax, fc, x_f, check_bool(braking, "braking"))
 
 
 def bang_bound(J: float, Umax: float, fc: float, x_f: float, braking: bool) -> RigidBound:

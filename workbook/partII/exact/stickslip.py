@@ -33,8 +33,8 @@ import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError, SimulationError
 from ...core.result import TimeResponse
-from ...core.validate import check_finite_array, check_positive
-from .crossing import first_crossing, n_sub, segment_minimum
+from ...core.validate import check_finite_array, check_int, check_positive, check_size
+from .crossing import PER_PERIOD, first_crossing, n_sub, segment_minimum
 from .flows import flows
 from .friction import MODE_NAMES, SLIP_NEG, SLIP_POS, STICK
 
@@ -378,6 +378,11 @@ def _hold_intervals(u, T, t_final, u_after):
     return starts, starts[1:] + [t_final], values, t_final
 
 
+#: Largest number of bracketing grid points (:func:`~workbook.partII.exact.crossing.n_sub`) of one
+#: simulation, summed over its hold intervals: about 20 000 s of the shipped plant, 64 MB in one interval.
+MAX_GRID = 2_000_000
+
+
 def simulate_stickslip(plant, u, T: float, x0=None, t_final: float | None = None,
                        u_after: float = 0.0, max_events: int = 100000) -> StickSlipResult:
     """Exact event-driven simulation of eq. (1)-(2) for a piecewise-constant input.
@@ -403,6 +408,14 @@ def simulate_stickslip(plant, u, T: float, x0=None, t_final: float | None = None
     Returns
     -------
     StickSlipResult
+
+    Raises
+    ------
+    ParameterError
+        For a bad argument, or a simulation whose bracketing grid would exceed
+        :data:`MAX_GRID` points (too long a ``t_final`` or too many samples).
+    SimulationError
+        If the state becomes non-finite or the motion chatters beyond ``max_events``.
     """
     if not hasattr(plant, "affine") or not hasattr(plant, "friction"):
         raise ParameterTypeError(f"plant must be a TwoMassFriction, got {type(plant).__name__}")
@@ -411,6 +424,13 @@ def simulate_stickslip(plant, u, T: float, x0=None, t_final: float | None = None
     if u.ndim != 1 or len(u) == 0:
         raise ParameterError("u must be a non-empty 1-D sequence of input samples (N m)")
     x = plant.check_state(np.zeros(4) if x0 is None else x0).copy()
+    max_events = check_int(max_events, "max_events", 1)
+    u_after = check_finite_array(u_after, "u_after", shape=())
+    t_end = len(u) * T if t_final is None else check_positive(t_final, "t_final")
+    per = flows(plant).period / PER_PERIOD             # the bracketing grid: its size is the memory and time
+    check_size(len(u) * max(1.0, math.ceil(T / per)) + max(0.0, t_end - len(u) * T) / per,
+               f"simulate_stickslip(len(u) = {len(u)}, T = {T:g} s, t_final = {t_end:g} s)", MAX_GRID,
+               bytes_each=32.0, what="grid points")
     starts, ends, values, t_final = _hold_intervals(u, T, t_final, u_after)
     run = _Run(plant, x)
     mode = plant.mode_of(x, values[0])

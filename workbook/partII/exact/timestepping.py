@@ -5,7 +5,8 @@ import math
 
 import numpy as np
 
-from ...core.validate import check_finite_array, check_positive
+from ...core.sampled import MAX_SAMPLES
+from ...core.validate import check_finite_array, check_positive, check_size
 
 __all__ = ["simulate_timestepping", "residual_vibration"]
 
@@ -35,7 +36,8 @@ def simulate_timestepping(plant, u, T: float, dt: float, x0=None,
     x0 : array_like, shape (4,), optional
         Initial state (rad, rad, rad/s, rad/s); default at rest at 0.
     t_final : float, optional
-        Simulated time (s); default ``len(u) * T``. ``round(t_final / dt)`` steps.
+        Simulated time (s); default ``len(u) * T``. ``round(t_final / dt)`` steps, at most
+        :data:`~workbook.core.sampled.MAX_SAMPLES` (refused before anything is allocated).
     v_zero : float, optional
         Stick band of ``omega1`` (rad/s); default ``fc / J1 * dt``, the
         velocity friction removes in one step.
@@ -46,14 +48,20 @@ def simulate_timestepping(plant, u, T: float, dt: float, x0=None,
         Times (s), ``dt`` apart.
     x : ndarray, shape (4, len(t))
         States.
+
+    Raises
+    ------
+    ParameterError
+        For a bad argument or more than :data:`~workbook.core.sampled.MAX_SAMPLES` steps.
     """
     T = check_positive(T, "T")
     dt = check_positive(dt, "dt")
     u = check_finite_array(u, "u")
     x = plant.check_state(np.zeros(4) if x0 is None else x0).copy()
-    t_final = len(u) * T if t_final is None else t_final
-    n = int(round(t_final / dt))
-    v_zero = (plant.fc / plant.J1) * dt if v_zero is None else v_zero
+    t_final = len(u) * T if t_final is None else check_positive(t_final, "t_final")
+    n = check_size(round(t_final / dt), f"simulate_timestepping(t_final = {t_final:g} s, dt = {dt:g} s)",
+                   MAX_SAMPLES, bytes_each=40.0, what="steps")
+    v_zero = (plant.fc / plant.J1) * dt if v_zero is None else check_positive(v_zero, "v_zero", allow_zero=True)
     J1, J2, k, fc, fs = plant.J1, plant.J2, plant.k, plant.fc, plant.fs
     b, c1, c2 = plant.beta, plant.c1, plant.c2
     th1, th2, w1, w2 = map(float, x)

@@ -36,7 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ...core.errors import ParameterError
-from ...core.validate import check_int, check_positive
+from ...core.validate import check_bool, check_int, check_positive
 from ..exact.friction import SLIP_NEG, STICK
 from ..exact.stickslip import simulate_stickslip
 from ..lp.formulation import input_floor
@@ -228,7 +228,8 @@ def eps_cap(params: TwoMassParameters, T: float | None = None, braking: bool = F
     float
     """
     T = params.T if T is None else check_positive(T, "T")
-    return T * min(params.Umax - params.fc, params.fc - input_floor(params.Umax, braking)) / params.J1
+    return T * min(params.Umax - params.fc, params.fc - input_floor(params.Umax, check_bool(braking, "braking"))) \
+        / params.J1
 
 
 def per_sample_eps(params: TwoMassParameters, dfc: float, eps0: float | None = None, uniform: bool = False):
@@ -683,7 +684,7 @@ def margin_row(params: TwoMassParameters, eps, solvers=("CLARABEL",), braking: b
     ParameterError
         If ``eps`` is above what the last sample can stop (:func:`eps_cap`): no feasible ``N``.
     """
-    r = min_time(params, T=T, eps_velocity=eps, solvers=tuple(solvers), braking=braking, time_budget=60.0,
+    r = min_time(params, T=T, eps_velocity=eps, solvers=solvers, braking=braking, time_budget=60.0,
                  design=design)
     nominal = check_fc_error(params, r.u, r.T, 0.0)
     checks = {e: check_fc_error(params, r.u, r.T, e, nominal.miss_rest) for e in fc_errors}

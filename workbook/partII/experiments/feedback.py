@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core.errors import ParameterError
-from ...core.validate import check_int, check_positive
+from ...core.validate import check_choice, check_int, check_positive
 from ..params import TwoMassParameters
 from .pulse_sizing import plan_pulse, resolution
 from .testbed import ENCODER_RESOLUTION
@@ -94,8 +94,7 @@ class PulseFeedback:
         check_positive(self.t_max, "t_max")
         if check_positive(self.settle, "settle") < 1:
             raise ParameterError(f"settle must be >= 1, got {self.settle}")
-        if self.sizing not in ("spring", "rigid"):
-            raise ParameterError(f"sizing must be 'spring' or 'rigid', got {self.sizing!r}")
+        check_choice(self.sizing, ("spring", "rigid"), "sizing")
 
 
 class PulseLoop:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core.errors import ParameterError, SolverError
-from ...core.validate import check_finite_array
+from ...core.validate import check_choice, check_finite_array
 from ..exact.friction import rigid_body_min_time
 from ..lp.model import discretize, predict_states
 from ..params import TwoMassParameters, load_two_mass
@@ -64,8 +64,7 @@ def stiffness_sweep(params: TwoMassParameters, profiles: dict, T: float, rel_err
         Residual vibration (:func:`residual_vibration`) and final error of
         mass 2 at the end of each profile.
     """
-    if model not in ("exact", "slip+"):
-        raise ParameterError(f"model must be 'exact' or 'slip+', got {model!r}")
+    check_choice(model, ("exact", "slip+"), "model")
     e = np.linspace(-0.3, 0.3, 25) if rel_errors is None else check_finite_array(rel_errors, "rel_errors")
     if np.any(e <= -1):
         raise ParameterError("rel_errors must be > -1 (positive stiffness)")

@@ -5,6 +5,7 @@
 - :mod:`~workbook.partII.lp.formulation`  the lifted form (4)-(7) and the sparse form
 - :mod:`~workbook.partII.lp.lpsize`       the size of an LP before it is built (a budget)
 - :mod:`~workbook.partII.lp.solvers`      the validated LP specification and one LP, decided by its final-state miss
+- :mod:`~workbook.partII.lp.conic`        the sparse LP in Clarabel's standard form without cvxpy (the search's lean path)
 - :mod:`~workbook.partII.lp.search`       minimum time on N (Sec. II-A)
 - :mod:`~workbook.partII.lp.continuous`   the continuous-time minimum behind N·T: the smallest feasible T at fixed N, and its limit as T -> 0
 - :mod:`~workbook.partII.lp.verify`       a profile on the exact plant

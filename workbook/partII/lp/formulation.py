@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
-from ...core.validate import check_int, check_positive
+from ...core.validate import check_bool, check_int, check_positive
 from .model import DesignModel, predict_states
 
 __all__ = ["LiftedLP", "lifted_lp", "sparse_blocks", "state_scales", "build_problem", "input_floor",
@@ -286,7 +286,7 @@ def input_floor(Umax: float, braking: bool = False) -> float:
     float
         ``u_min`` (N m).
     """
-    return -float(Umax) if braking else 0.0
+    return -float(Umax) if check_bool(braking, "braking") else 0.0
 
 
 def state_scales(model: DesignModel, N: int) -> np.ndarray:

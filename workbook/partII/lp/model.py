@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core.errors import ParameterError
-from ...core.validate import check_finite_array, check_positive
+from ...core.validate import check_choice, check_finite_array, check_positive
 from ..params import TwoMassParameters, rest_target
 from .sensitivity import augmented_model
 
@@ -216,8 +216,7 @@ def design_model(params: TwoMassParameters, T: float | None = None, design: str 
     -------
     DesignModel
     """
-    if design not in DESIGNS:
-        raise ParameterError(f"design must be one of {DESIGNS}, got {design!r}")
+    check_choice(design, DESIGNS, "design")
     T = params.T if T is None else check_positive(T, "T")
     x_f = params.x_f if x_f is None else check_positive(x_f, "x_f")
     return build_design_model(params, design, T, x_f, continuous_model(params, design))

@@ -169,15 +169,16 @@ def write_profile_csv(path, u, T: float, design: str = "unspecified", u_bounds=N
         The CSV file written, or the CSV text for ``path == "-"``.
     """
     text = profile_csv_text(u, T)
-    if str(path) == "-":
-        return text
     if not isinstance(design, str) or not design:
         raise ParameterTypeError(f"design must be a non-empty str, got {design!r}")
     u = np.asarray(u, dtype=float)
-    lo, hi = (float(u.min()), float(u.max())) if u_bounds is None else (float(u_bounds[0]), float(u_bounds[1]))
+    lo, hi = ((float(u.min()), float(u.max())) if u_bounds is None else
+              (float(b) for b in check_finite_array(u_bounds, "u_bounds (N m)", shape=(2,))))
     if not (math.isfinite(lo) and math.isfinite(hi) and lo <= u.min() and u.max() <= hi):
         raise ParameterError(f"u_bounds must be finite and contain the profile [{u.min()}, {u.max()}] N m, "
                              f"got [{lo}, {hi}]")
+    if str(path) == "-":          # the same checks as for a file: the text is what the file would hold
+        return text
     p = check_profile_output(path)
     data = text.encode("utf-8")
     meta = {"format": SIDECAR_FORMAT, "rows": int(len(u)), "T_s": float(T), "t_f_s": float(len(u) * T),

@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 
 from ...core.errors import ParameterError, SolverError
-from ...core.validate import check_int, check_positive
+from ...core.validate import check_callback, check_int, check_positive
 from .lpsize import BETWEEN, SPARSE_BLOCK
 from ..params import TwoMassParameters, load_two_mass
 from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, solve_lp
@@ -276,9 +276,25 @@ def _check_reachable(search: _Search, lp: LPResult, xf: float, time_limit: float
     at = f"N_max = {search.N_max} samples of T = {search.T} s (t_f = {search.N_max * search.T:.3g} s)"
     if lp.feasible is False:
         raise ParameterError(f"target x_f = {xf} rad not reachable within {at}; LP status {lp.status}")
+    remedy = ("raise the time limit" if lp.status == "time_limit" else
+              "every solver failed on it: check T, x_f and the parameters (values far from the plant's "
+              "range make the LP ill-conditioned)")
     raise SolverError(f"undecided because of limits: no feasible N found up to {at}; the LP at N_max "
                       f"ended {lp.status!r} and LPs at N = {search.undecided} were not decided "
-                      f"(time limit {time_limit:g} s per LP); raise the time limit")
+                      f"(time limit {time_limit:g} s per LP); {remedy}")
+
+
+def _check_scale(spec: LPSpec, t_rigid: float, name: str = "T") -> None:
+    """Refuse a ``T`` that gives no sample per move, or an LP too large already at the rigid-body bound."""
+    T = spec.T
+    if T > t_rigid:
+        raise ParameterError(f"{name} must be <= the rigid-body minimum time {t_rigid:.4g} s of x_f = {spec.x_f:g} rad "
+                             f"(at least one sample per move), got {T:g} s")
+    n = t_rigid / T
+    if n > spec.max_nonzeros:           # every sample has at least one nonzero: too large whatever the form
+        raise ParameterError(f"{name} = {T:g} s is too small for x_f = {spec.x_f:g} rad: already the rigid-body bound "
+                             f"{t_rigid:.4g} s takes {n:.3g} samples, an LP above max_nonzeros = "
+                             f"{spec.max_nonzeros:,}. Use a larger T or raise max_nonzeros")
 
 
 def _drive(search: _Search, solve, t0: float, time_budget: float, n_before: int, say, check):
@@ -380,11 +396,14 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     """
     t0 = time.perf_counter()
     params = load_two_mass() if params is None else params
+    progress = check_callback(progress, "progress")
     spec = LPSpec(params, design=design, T=T, form=form, block=block, eps_velocity=eps_velocity, braking=braking,
                   between=between, solvers=solvers, time_limit=time_limit, max_nonzeros=max_nonzeros, x_f=x_f)
     time_budget = check_positive(time_budget, "time_budget")
     N_max = None if N_max is None else check_int(N_max, "N_max", 2)
     coarse = None if coarse_T is None else spec.at(coarse_T, "coarse_T")
+    if coarse is not None:
+        _check_scale(coarse, coarse.rigid_bound().t_min, "coarse_T")
     say = (print if progress is True else progress) if progress else None
     return _min_time(spec, N_max, time_budget, say, t0, coarse if coarse and coarse.T > spec.T else None)
 
@@ -394,6 +413,7 @@ def _min_time(spec: LPSpec, N_max: int | None, time_budget: float, say, t0: floa
     """:func:`min_time` on a spec (checked arguments): the coarse pre-search, if any, then the search at ``spec.T``."""
     T = spec.T
     rb = spec.rigid_bound()
+    _check_scale(spec, rb.t_min)
     lo = max(1, int(math.floor(rb.t_min / T)))                 # infeasible: below the rigid-body bound
     N_max = max(lo + 2, int(math.ceil(20 * rb.t_min / T))) if N_max is None else N_max
     start = [max(lo + 1 + i, int(math.ceil(f * rb.t_min / T))) for i, f in enumerate(_START)]

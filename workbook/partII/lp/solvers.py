@@ -18,7 +18,7 @@ from dataclasses import InitVar, dataclass, field
 import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
-from ...core.validate import check_int, check_positive
+from ...core.validate import check_bool, check_choice, check_int, check_positive, check_sequence
 from .formulation import build_problem, check_eps_velocity, input_floor
 from ..exact.friction import RigidBound, bang_bound
 from .lpsize import BETWEEN, SPARSE_BLOCK, LPSize, problem_size
@@ -154,19 +154,15 @@ class LPSpec:
         p = self.params
         if not isinstance(p, TwoMassParameters):
             raise ParameterTypeError(f"params must be a TwoMassParameters, got {type(p).__name__}")
-        if self.design not in DESIGNS:
-            raise ParameterError(f"design must be one of {DESIGNS}, got {self.design!r}")
-        if self.form not in FORMS:
-            raise ParameterError(f"form must be 'sparse' or 'lifted', got {self.form!r}")
-        if not isinstance(self.braking, (bool, np.bool_)):
-            raise ParameterTypeError(f"braking must be True or False, got {self.braking!r}")
+        check_choice(self.design, DESIGNS, "design")
+        check_choice(self.form, FORMS, "form")
         put = object.__setattr__
+        put(self, "braking", check_bool(self.braking, "braking"))
         put(self, "block", check_int(self.block, "block", 1))
         put(self, "eps_velocity", p.eps_velocity if self.eps_velocity is None
             else check_eps_velocity(self.eps_velocity))
         put(self, "between", check_int(self.between, "between", 0))
         put(self, "eps_torque", check_positive(self.eps_torque, "eps_torque", True))
-        put(self, "braking", bool(self.braking))
         put(self, "solvers", _solver_names(self.solvers))
         put(self, "time_limit", check_positive(self.time_limit, "time_limit"))
         put(self, "max_nonzeros", check_int(self.max_nonzeros, "max_nonzeros", 1))
@@ -254,12 +250,13 @@ class LPSpec:
 
 
 def _solver_names(solvers) -> tuple:
-    if isinstance(solvers, str):
-        raise ParameterTypeError(f"solvers must be a sequence of solver names such as ('HIGHS',), got {solvers!r}")
-    names = tuple(solvers)
+    names = tuple(check_sequence(solvers, "solvers", 0, example="('HIGHS',)", what="solver names"))
     if not names:
         raise ParameterError("solvers must name at least one solver")
     for name in names:
+        if not isinstance(name, str):
+            raise ParameterTypeError(f"solvers must be solver names (str) such as 'HIGHS', got {name!r} "
+                                     f"({type(name).__name__})")
         if name not in SOLVER_NAMES:
             raise ParameterError(f"unknown solver {name!r}; use HIGHS, HIGHS-ipm, CLARABEL or SCS, "
                                  "or SCIPY (scipy.optimize.linprog, HiGHS dual simplex)")
@@ -414,6 +411,17 @@ def _attempt(prob, name: str, time_limit: float):
     return st, dt
 
 
+def _judge(status: str, miss):
+    """The miss decides a solved LP: ``(status, miss)`` with ``"infeasible"`` above :data:`MISS_INFEASIBLE`,
+    ``"unknown"`` (too close to call) between the two thresholds."""
+    if status != "optimal":
+        return status, None
+    miss = max(0.0, float(miss))
+    if miss > MISS_INFEASIBLE:
+        return "infeasible", miss
+    return ("unknown" if miss > MISS_FEASIBLE else "optimal"), miss
+
+
 def _decide(prob, m, solvers, deadline: float):
     """Try the solvers in turn until one decides, each within what is left before ``deadline``.
 
@@ -427,13 +435,7 @@ def _decide(prob, m, solvers, deadline: float):
             break
         name = candidate
         status, dt = _attempt(prob, name, left)
-        miss = None
-        if status == "optimal":
-            miss = max(0.0, float(m.value))
-            if miss > MISS_INFEASIBLE:
-                status = "infeasible"
-            elif miss > MISS_FEASIBLE:
-                status = "unknown"       # too close to call: try the next solver
+        status, miss = _judge(status, m.value if status == "optimal" else None)
         attempts.append((name, status, dt))
         if status in ("optimal", "infeasible"):
             break
@@ -516,6 +518,30 @@ def solve_profile(params: TwoMassParameters, N: int, T: float | None = None, des
     return solve_lp(spec, N)
 
 
+def _lean_first(spec: LPSpec, N: int, deadline: float):
+    """Clarabel on the sparse form without cvxpy (:mod:`~workbook.partII.lp.conic`), when it is the first solver.
+
+    The same LP as :func:`~workbook.partII.lp.formulation.build_problem`'s, so
+    the same decisions and, to the solver's tolerance, the same profile
+    (tested); it skips cvxpy's compilation and import.
+
+    Returns
+    -------
+    tuple or None
+        ``None`` when the lean path does not apply; else ``(status, solver,
+        miss, attempts, v)`` (``attempts`` empty if the build used up the time).
+    """
+    if spec.form != "sparse" or spec.solvers[0] != "CLARABEL":
+        return None
+    from .conic import solve_conic
+    out = solve_conic(spec, N, deadline)
+    if out is None:
+        return "time_limit", "CLARABEL", None, [], None
+    status, miss, v, dt = out
+    status, miss = _judge(status, miss)
+    return status, "CLARABEL", miss, [("CLARABEL", status, dt)], v
+
+
 def solve_lp(spec: LPSpec, N: int, time_limit: float | None = None) -> LPResult:
     """Decide the LP of ``spec`` at ``N`` samples: refuse it if too large, build it, try the solvers.
 
@@ -547,15 +573,21 @@ def solve_lp(spec: LPSpec, N: int, time_limit: float | None = None) -> LPResult:
         raise ParameterError(f"LP too large, not built: T = {spec.T:g} s, {size.describe()}; above max_nonzeros = "
                              f"{spec.max_nonzeros:,}. Use a larger T or raise max_nonzeros")
     t0 = time.perf_counter()
-    prob, v, m = build_problem(spec, N)
     limit = spec.time_limit if time_limit is None else time_limit
-    status, name, miss, attempts = _decide(prob, m, spec.solvers, t0 + limit)
+    lean = _lean_first(spec, N, t0 + limit)
+    status, name, miss, attempts, v = lean or ("time_limit", spec.solvers[0], None, [], None)
+    solvers = spec.solvers[1:] if lean else spec.solvers
+    if status not in ("optimal", "infeasible") and solvers and time.perf_counter() < t0 + limit:
+        prob, v_var, m = build_problem(spec, N)                       # through cvxpy: the other solvers
+        status, name, miss, more = _decide(prob, m, solvers, t0 + limit)
+        attempts += more
+        v = v_var.value if status == "optimal" else None
     solve_time = sum(a[2] for a in attempts)
     u = x = None
     feasible = {"optimal": True, "infeasible": False}.get(status)
     model, Umax = spec.model, spec.params.Umax
     if feasible:
-        u = np.clip(np.asarray(v.value, dtype=float) * Umax, input_floor(Umax, spec.braking), Umax)
+        u = np.clip(np.asarray(v, dtype=float) * Umax, input_floor(Umax, spec.braking), Umax)
         x = predict_states(model.Ad, model.Bd, u, spec.params.fc, model.x0)
     return LPResult(status=status, feasible=feasible, miss=miss, u=u, x=x, N=N, T=model.T, form=spec.form,
                     block=spec.block if spec.form == "sparse" else 1, solver=name, solve_time=solve_time,

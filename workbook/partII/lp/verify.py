@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...core.validate import check_finite_array, check_int, check_positive
+from ...core.validate import check_bool, check_finite_array, check_int, check_positive, check_sequence
 from ..params import TwoMassParameters, load_two_mass, rest_target
 from ..exact.flows import flows
 from ..exact.friction import SLIP_NEG, SLIP_POS
@@ -398,4 +398,7 @@ def between_study(params: TwoMassParameters | None = None, solvers=STUDY_SOLVERS
         In the order braking, solver, between.
     """
     params = load_two_mass() if params is None else params
+    braking = [check_bool(b, "braking") for b in check_sequence(braking, "braking", what="bools", example="(False,)")]
+    solvers = check_sequence(solvers, "solvers", what="solver names", example="('HIGHS',)")
+    between = [check_int(b, "between", 0) for b in check_sequence(between, "between", what="ints", example="(0, 4)")]
     return [between_row(params, s, br, b, T) for br in braking for s in solvers for b in between]

@@ -40,7 +40,7 @@ from ...core.validate import check_finite_array
 from ...partI import DampedMass
 from ..figures.style import STYLE
 from .explorer_figure import explorer_figure, render_png
-from .sliders import check_on_control, set_controls
+from .sliders import check_on_control, set_controls, strict_control
 from .limits import sticky_limits
 
 __all__ = ["FreeMotionExplorer"]
@@ -111,10 +111,12 @@ class FreeMotionExplorer:
         wide = dict(layout=w.Layout(width="520px"), style={"description_width": "80px"},
                     continuous_update=False)
         self.sliders = {
-            "D_range": w.FloatRangeSlider(value=D_range, min=1.0, max=100.0, step=0.5, description="D (1/s)",
-                                          readout_format=".1f", **wide),
-            "x0": w.FloatSlider(value=x0, min=-1.0, max=-0.01, step=0.01, description="x0 (m)", **wide),
-            "v0": w.FloatSlider(value=v0, min=0.5, max=40.0, step=0.5, description="v0 (m/s)", **wide),
+            "D_range": strict_control(w.FloatRangeSlider, "D_range", value=D_range, min=1.0, max=100.0, step=0.5,
+                                      description="D (1/s)", readout_format=".1f", **wide),
+            "x0": strict_control(w.FloatSlider, "x0", value=x0, min=-1.0, max=-0.01, step=0.01,
+                                 description="x0 (m)", **wide),
+            "v0": strict_control(w.FloatSlider, "v0", value=v0, min=0.5, max=40.0, step=0.5,
+                                 description="v0 (m/s)", **wide),
         }
         for name, value in dict(D_range=D_range, x0=x0, v0=v0).items():   # refuse, do not clamp
             self._check(name, self.sliders[name], value)

@@ -45,12 +45,12 @@ import time
 import numpy as np
 
 from ...core.errors import ParameterError
-from ...core.validate import check_finite_array, check_positive, check_range
+from ...core.validate import check_choice, check_finite_array, check_positive, check_range
 from ...partI import beta_for_cycle_ratio, beta_interval, example_run
 from ...partI.example import RUN_KINDS
 from ...partI.ideal import TERMINATIONS
 from ..figures.style import COLORS, STYLE
-from .sliders import check_on_control, set_controls
+from .sliders import check_on_control, set_controls, strict_control
 from .explorer_figure import explorer_figure, freeze_layout, panel_cells, redraw_cells, render_png
 from .limits import nice_step, sticky_limits
 
@@ -155,33 +155,31 @@ class PartIExplorer:
                            v_stop=check_positive(v_stop, "v_stop"),
                            x_deadband=check_positive(x_deadband, "x_deadband", allow_zero=True),
                            kind=kind)
-        if kind not in RUN_KINDS:
-            raise ParameterError(f"kind must be one of {RUN_KINDS}, got {kind!r}")
+        check_choice(kind, RUN_KINDS, "kind")
         if not 0 < D_range[0] <= D_range[1]:
             raise ParameterError(f"D_range must satisfy 0 < D_min <= D_max, got {tuple(D_range)}")
         lay = w.Layout(width="340px")
         st = {"description_width": "110px"}
         self.sliders = {
-            "alpha": w.FloatSlider(value=alpha, min=0.51, max=0.99, step=0.01, description="α",
-                                   continuous_update=False, layout=lay, style=st),
-            "beta": w.FloatSlider(value=beta, min=1.0, max=80.0, step=0.5, description="β (1/s)",
-                                  continuous_update=False, layout=lay, style=st),
-            "D": w.FloatRangeSlider(value=tuple(D_range), min=1.0, max=80.0, step=0.5,
-                                    description="D range (1/s)", continuous_update=False,
-                                    layout=lay, style=st, readout_format=".1f"),
-            "x": w.FloatSlider(value=x0[0], min=-1.0, max=1.0, step=0.01, description="x(0) (m)",
-                               continuous_update=False, layout=lay, style=st),
-            "v": w.FloatSlider(value=x0[1], min=-30.0, max=30.0, step=0.5, description="ẋ(0) (m/s)",
-                               continuous_update=False, layout=lay, style=st),
-            "v_stop": w.FloatLogSlider(value=v_stop, base=10, min=-4, max=0, step=0.1,
-                                       description="threshold (m/s)", continuous_update=False,
-                                       layout=lay, style=st, readout_format=".1e"),
-            "x_deadband": w.FloatLogSlider(value=max(x_deadband, 1e-6), base=10, min=-6, max=-1,
-                                           step=0.1, description="dead band (m)",
-                                           continuous_update=False, layout=lay, style=st,
-                                           readout_format=".1e"),
-            "kind": w.ToggleButtons(options=list(RUN_KINDS), value=kind, description="simulation",
-                                    style=st),
+            "alpha": strict_control(w.FloatSlider, "alpha", value=alpha, min=0.51, max=0.99, step=0.01,
+                                    description="α", continuous_update=False, layout=lay, style=st),
+            "beta": strict_control(w.FloatSlider, "beta", value=beta, min=1.0, max=80.0, step=0.5,
+                                   description="β (1/s)", continuous_update=False, layout=lay, style=st),
+            "D": strict_control(w.FloatRangeSlider, "D", value=tuple(D_range), min=1.0, max=80.0, step=0.5,
+                                description="D range (1/s)", continuous_update=False, layout=lay, style=st,
+                                readout_format=".1f"),
+            "x": strict_control(w.FloatSlider, "x", value=x0[0], min=-1.0, max=1.0, step=0.01,
+                                description="x(0) (m)", continuous_update=False, layout=lay, style=st),
+            "v": strict_control(w.FloatSlider, "v", value=x0[1], min=-30.0, max=30.0, step=0.5,
+                                description="ẋ(0) (m/s)", continuous_update=False, layout=lay, style=st),
+            "v_stop": strict_control(w.FloatLogSlider, "v_stop", value=v_stop, base=10, min=-4, max=0, step=0.1,
+                                     description="threshold (m/s)", continuous_update=False, layout=lay, style=st,
+                                     readout_format=".1e"),
+            "x_deadband": strict_control(w.FloatLogSlider, "x_deadband", value=max(x_deadband, 1e-6), base=10,
+                                         min=-6, max=-1, step=0.1, description="dead band (m)",
+                                         continuous_update=False, layout=lay, style=st, readout_format=".1e"),
+            "kind": strict_control(w.ToggleButtons, "kind", options=list(RUN_KINDS), value=kind,
+                                   description="simulation", style=st),
         }
         requested = dict(alpha=alpha, beta=beta, D=tuple(D_range), x=x0[0], v=x0[1], v_stop=v_stop,
                          x_deadband=max(x_deadband, 1e-6))

@@ -28,10 +28,11 @@ import math
 
 import numpy as np
 
-from ...core.validate import check_positive
+from ...core.validate import check_choice, check_positive
 from ..figures.style import COLORS, STYLE
-from ...core.errors import ParameterError, SolverError
+from ...core.errors import SolverError
 from .explorer_figure import explorer_figure, render_png
+from .sliders import strict_control
 
 __all__ = ["PartIIExplorer"]
 
@@ -116,10 +117,8 @@ class PartIIExplorer:
                  budget: float = 30.0):
         import ipywidgets as w
         from ...partII import load_two_mass
-        if T not in self.T_CHOICES:
-            raise ParameterError(f"T must be one of {self.T_CHOICES} s, got {T!r}")
-        if design not in ("nominal", "robust"):
-            raise ParameterError(f"design must be 'nominal' or 'robust', got {design!r}")
+        check_choice(T, self.T_CHOICES, "T (s)")
+        check_choice(design, ("nominal", "robust"), "design")
         self.time_limit = check_positive(time_limit, "time_limit")
         self.budget = check_positive(budget, "budget")
         self.params = load_two_mass()
@@ -128,14 +127,14 @@ class PartIIExplorer:
         self._backgrounds = collections.OrderedDict()       # axis limits -> background pixels
         st = {"description_width": "120px"}
         self.controls = {
-            "T": w.Dropdown(options=[(f"{t * 1e3:g} ms", t) for t in self.T_CHOICES], value=T,
-                            description="LP sample T", style=st),
-            "design": w.ToggleButtons(options=["nominal", "robust"], value=design,
-                                      description="design", style=st),
-            "k_err": w.FloatSlider(value=0.0, min=-30, max=30, step=1, description="stiffness error (%)",
-                                   continuous_update=False, style=st),
-            "f_err": w.FloatSlider(value=0.0, min=-30, max=30, step=1, description="friction error (%)",
-                                   continuous_update=False, style=st),
+            "T": strict_control(w.Dropdown, "T", options=[(f"{t * 1e3:g} ms", t) for t in self.T_CHOICES], value=T,
+                                description="LP sample T", style=st),
+            "design": strict_control(w.ToggleButtons, "design", options=["nominal", "robust"], value=design,
+                                     description="design", style=st),
+            "k_err": strict_control(w.FloatSlider, "k_err", value=0.0, min=-30, max=30, step=1,
+                                    description="stiffness error (%)", continuous_update=False, style=st),
+            "f_err": strict_control(w.FloatSlider, "f_err", value=0.0, min=-30, max=30, step=1,
+                                    description="friction error (%)", continuous_update=False, style=st),
         }
         self.progress = w.IntProgress(value=0, min=0, max=self.PROGRESS_ESTIMATE,
                                       description="LP solves", style=st)

@@ -1,0 +1,133 @@
+"""The sparse LP in Clarabel's standard form, without cvxpy: the search's lean path.
+
+:func:`~workbook.partII.lp.formulation.build_problem` states the LP with
+cvxpy, which is how notebook 09 teaches it. A search solves several LPs of
+one family, and cvxpy's compilation of each (about a third of an LP's time
+at ``T = 1 ms``) and its import (about 0.5 s of a cold start) are pure
+overhead there. This module writes the *same* sparse-form LP straight into
+Clarabel's form ``min q'z  s.t.  A z + s = b, s in K``:
+
+* ``z = [X, v, t, m]``: scaled states at block boundaries, scaled inputs
+  ``u = Umax v``, the final-state errors' bounds ``t`` and the miss;
+* zero cone: the dynamics (5) by block, ``D [X; v] = d``, and ``x(1)``;
+* nonnegative cone: ``v <= 1`` and the lower bound of (8), eq. (6) relaxed by
+  ``m`` (``|X_end - x_f / S| <= t <= m``: the epigraph that cvxpy makes of
+  ``cp.abs(...) <= m``, so that both paths have one central path and an
+  interior-point solver returns the same point of the optimal set), row 1 of (7) (``u(1) >= fs``) and rows
+  2..N of (7) (with the rows between samples), ``V [X; v] >= w``.
+
+The matrices are :func:`~workbook.partII.lp.formulation.sparse_blocks`'s,
+so both paths solve one problem; ``tests/unit/partII/test_partII_conic.py``
+checks the decisions, misses and profiles against the cvxpy path.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .formulation import input_floor, sparse_blocks, state_scales, velocity_floors
+
+__all__ = ["conic_form", "solve_conic"]
+
+#: Clarabel's status names -> the package's LP statuses (an "almost" solution counts, as cvxpy counts it).
+_STATUS = {"Solved": "optimal", "AlmostSolved": "optimal", "PrimalInfeasible": "infeasible",
+           "AlmostPrimalInfeasible": "infeasible", "MaxTime": "time_limit", "MaxIterations": "unknown",
+           "DualInfeasible": "error", "AlmostDualInfeasible": "error", "NumericalError": "unknown",
+           "InsufficientProgress": "unknown"}
+
+
+def conic_form(spec, N: int):
+    """The sparse-form LP of ``spec`` at ``N`` samples as Clarabel's data.
+
+    Parameters
+    ----------
+    spec : LPSpec
+        A sparse-form specification (:class:`~workbook.partII.lp.solvers.LPSpec`, checked when made).
+    N : int
+        Number of input samples, >= 2 (not re-checked).
+
+    Returns
+    -------
+    dict
+        ``P`` (zero, CSC), ``q``, ``A`` (CSC), ``b``, ``n_zero`` and
+        ``n_nonneg`` (rows of each cone, in that order), ``iv`` (slice of
+        ``v`` in ``z``) and ``im`` (index of ``m``).
+    """
+    import scipy.sparse as sp
+    model, p = spec.model, spec.params
+    eps = velocity_floors(spec.eps_velocity, model.T, N, spec.between)
+    S = state_scales(model, N)
+    D, d, V, w, nb = sparse_blocks(model, N, spec.block, S, eps, spec.between)
+    n = len(model.Bd)
+    nX = n * (nb + 1)
+    nz = nX + N + n + 1
+    it, im = nX + N, nz - 1                            # t (n entries), then m
+
+    def cols(M, c0):                                   # M placed at column c0 of a row block of width nz
+        M = sp.coo_matrix(M)
+        return sp.csr_matrix((M.data, (M.row, M.col + c0)), shape=(M.shape[0], nz))
+
+    eye_n, eye_N = sp.identity(n, format="csr"), sp.identity(N, format="csr")
+    m_col = sp.csr_matrix((np.ones(n), (np.arange(n), np.full(n, im))), shape=(n, nz))
+    t_col = cols(eye_n, it)
+    zero_rows = [cols(D, 0), cols(eye_n, 0)]
+    zero_b = [d, model.x0 / S]
+    end = cols(eye_n, n * nb)                          # X at the last block boundary
+    xt = model.x_target / S
+    nonneg = [cols(eye_N, nX), -cols(eye_N, nX),       # (8): v <= 1, v >= its floor
+              end - t_col, -end - t_col, t_col - m_col,   # (6) relaxed: |X_end - x_t / S| <= t <= m
+              -cols(sp.csr_matrix(([1.0], ([0], [0])), shape=(1, N)), nX)]   # (7), row 1: u(1) >= fs
+    nonneg_b = [np.ones(N), np.full(N, -input_floor(1.0, spec.braking)), xt, -xt, np.zeros(n),
+                [-(p.fs + spec.eps_torque) / p.Umax]]
+    if V is not None:                                  # (7), rows 2..N, then the rows between samples
+        nonneg.append(-cols(V, 0))
+        nonneg_b.append(-w)
+    A = sp.vstack(zero_rows + nonneg, format="csc")
+    b = np.concatenate([np.concatenate(zero_b), np.concatenate([np.asarray(x, dtype=float) for x in nonneg_b])])
+    q = np.zeros(nz)
+    q[im] = 1.0
+    n_zero = sum(r.shape[0] for r in zero_rows)
+    return {"P": sp.csc_matrix((nz, nz)), "q": q, "A": A, "b": b, "n_zero": n_zero,
+            "n_nonneg": A.shape[0] - n_zero, "iv": slice(nX, nX + N), "im": im}
+
+
+def solve_conic(spec, N: int, deadline: float):
+    """Solve the sparse-form LP with Clarabel directly.
+
+    Parameters
+    ----------
+    spec : LPSpec
+        A sparse-form specification.
+    N : int
+        Number of input samples, >= 2.
+    deadline : float
+        ``time.perf_counter()`` by which build and solve must end (s).
+
+    Returns
+    -------
+    tuple or None
+        ``None`` if building the LP used up the time (no solver started);
+        else ``(status, miss or None, v or None, seconds)``: the package's
+        status (``"optimal"``, ``"infeasible"``, ``"time_limit"``,
+        ``"unknown"`` or ``"error"``) before the miss decides feasibility,
+        the optimal miss, the scaled inputs, the solver's wall time.
+    """
+    import clarabel
+    f = conic_form(spec, N)
+    t0 = time.perf_counter()
+    if deadline - t0 <= 0:
+        return None
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.time_limit = float(deadline - t0)
+    cones = [clarabel.ZeroConeT(f["n_zero"]), clarabel.NonnegativeConeT(f["n_nonneg"])]
+    try:
+        sol = clarabel.DefaultSolver(f["P"], f["q"], f["A"], f["b"], cones, settings).solve()
+    except Exception:                   # a solver failure is reported, not raised
+        return "error", None, None, time.perf_counter() - t0
+    status = _STATUS.get(str(sol.status).split(".")[-1], "unknown")
+    if status != "optimal":
+        return status, None, None, time.perf_counter() - t0
+    z = np.asarray(sol.x, dtype=float)
+    return status, float(z[f["im"]]), z[f["iv"]], time.perf_counter() - t0
