@@ -13,9 +13,12 @@ notebook that poses a registered exercise, an nbgrader *source* notebook
   the stub of ``course/nbgrader_config.py`` (``# YOUR CODE HERE``, no
   ``raise``): the release runs top to bottom and every check says *not attempted*;
 * an autograded test cell after it runs the hidden test
-  (:func:`workbook.teaching.exercises.hidden.hidden_test`: the registered
-  checker, not the notebook's ``check``; for a function answer also the
-  ``hidden_cases`` against the model solution), with the exercise's points,
+  (:func:`workbook.teaching.exercises.hidden.hidden_test`, its module
+  reloaded from its file: the registered checker in a fresh Python process
+  on the installed package's files, verified against the digest of the
+  package this build ran with, not the notebook's ``check`` or anything
+  else of the kernel; for a function answer also the ``hidden_cases``
+  against the model solution), with the exercise's points,
   inside ``### BEGIN HIDDEN TESTS`` / ``### END HIDDEN TESTS``: the release
   shows only a comment (a failing test would stop "Run All"), ``nbgrader
   autograde`` puts the test back from the gradebook;
@@ -23,6 +26,8 @@ notebook that poses a registered exercise, an nbgrader *source* notebook
   answer) is hidden: a markdown reveal cell is left out, a code reveal cell
   still runs (later cells may use what it computes) under ``%%capture``, so it
   shows nothing: the graded release shows no answer at all;
+* a locked cell ``set_graded_mode(True)`` after the import of ``check``: in
+  the graded release a check says that an answer is *close*, not how close;
 * with per-student variants on (``variants = true`` in ``course/course.toml``,
   :func:`load_course_settings`), a locked cell ``variant = use_variant()``
   after the import of ``check`` in every notebook with a varied exercise
@@ -150,6 +155,16 @@ def _hidden_reveal(cell):
     return cell
 
 
+def _graded_cell(nbformat):
+    cell = nbformat.v4.new_code_cell("# Graded version: a check says whether an answer is close, not how close.\n"
+                                     "from workbook.teaching.exercises import set_graded_mode\n"
+                                     "set_graded_mode(True)")
+    cell.id = "graded-mode"
+    cell.metadata["nbgrader"] = _meta("graded_mode", False, False)
+    cell.metadata["nbgrader"]["locked"] = True
+    return cell
+
+
 def _variant_cell(nbformat):
     cell = nbformat.v4.new_code_cell("# Your variant: the numbers of the varied exercises below are your own.\n"
                                      "from workbook.teaching.exercises.variants import use_variant\n"
@@ -218,15 +233,19 @@ def _solution_cell(cell, ex, solution: Solution) -> None:
     cell.outputs, cell.execution_count = [], None
 
 
-def _test_cell(nbformat, ex, solution: Solution):
+def _test_cell(nbformat, ex, solution: Solution, digest: str | None = None, varied: bool = False):
     call = f"hidden_test({ex.id!r}, {ex.variable}"
     if solution.hidden_cases:
         call += f", model={solution.code!r}, cases={list(solution.hidden_cases)!r}"
+    if digest is not None:
+        call += f", digest={digest!r}"
+    if varied:
+        call += ", variants=True"
     src = (f"# Autograded test of exercise {ex.id} ({ex.points} point{'s' if ex.points > 1 else ''}), "
            f"run by the autograder.\n"
            f"### BEGIN HIDDEN TESTS\n"
-           f"from workbook.teaching.exercises.hidden import hidden_test\n"
-           f"{call})\n"
+           f"import importlib, workbook.teaching.exercises.hidden as grader   # reloaded from its file\n"
+           f"importlib.reload(grader).{call})\n"
            f"### END HIDDEN TESTS")
     cell = nbformat.v4.new_code_cell(src)
     cell.id = f"test-{ex.id.replace('.', '-')}"
@@ -234,7 +253,7 @@ def _test_cell(nbformat, ex, solution: Solution):
     return cell
 
 
-def source_notebook(nb, exercises, solutions: dict, variants: bool = False):
+def source_notebook(nb, exercises, solutions: dict, variants: bool = False, digest: str | None = None):
     """The nbgrader source version of ``nb`` (a copy; ``nb`` is not changed).
 
     Parameters
@@ -247,6 +266,9 @@ def source_notebook(nb, exercises, solutions: dict, variants: bool = False):
         ``{id: Solution}`` (:func:`load_solutions`), one for each of ``exercises``.
     variants : bool
         Insert the per-student variant cell (if the notebook has a varied exercise).
+    digest : str, optional
+        :func:`~workbook.teaching.exercises.hidden.package_digest` of the package to grade with: every
+        hidden test refuses another installation (default: not checked).
 
     Returns
     -------
@@ -260,19 +282,21 @@ def source_notebook(nb, exercises, solutions: dict, variants: bool = False):
         out.nbformat_minor = 5
         for k, cell in enumerate(out.cells):
             cell.setdefault("id", f"cell-{k}")
+    from .exercises.variants import VARIED
     order = sorted(exercises, key=lambda e: answer_cell_index(out, e.variable), reverse=True)
     for ex in order:                              # from the back: earlier indices stay valid
         i = answer_cell_index(out, ex.variable)
         _solution_cell(out.cells[i], ex, solutions[ex.id])
-        out.cells.insert(i + 1, _test_cell(nbformat, ex, solutions[ex.id]))
+        out.cells.insert(i + 1, _test_cell(nbformat, ex, solutions[ex.id], digest, variants and ex.id in VARIED))
         if "from workbook.teaching.exercises import check" not in "".join(c.source for c in out.cells[:i]):
             raise ParameterError(f"the notebook must import check from workbook.teaching.exercises before "
                                  f"exercise {ex.id}")
-    from .exercises.variants import VARIED
-    if variants and any(ex.id in VARIED for ex in exercises):
-        at = next(i for i, c in enumerate(out.cells)
-                  if c.cell_type == "code" and "from workbook.teaching.exercises import check" in c.source)
-        out.cells.insert(at + 1, _variant_cell(nbformat))
+    at = next((i for i, c in enumerate(out.cells)
+               if c.cell_type == "code" and "from workbook.teaching.exercises import check" in c.source), None)
+    if at is not None:
+        if variants and any(ex.id in VARIED for ex in exercises):
+            out.cells.insert(at + 1, _variant_cell(nbformat))
+        out.cells.insert(at + 1, _graded_cell(nbformat))
     for cell in out.cells:
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
@@ -310,6 +334,8 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=
     import nbformat
 
     from .exercises import load_checkers
+    from .exercises.hidden import package_digest
+    digest = package_digest()
     course = Path(course_dir) if course_dir is not None else COURSE_DIR
     src_dir = Path(notebook_dir) if notebook_dir is not None else NOTEBOOK_DIR
     solutions = load_solutions(solutions)
@@ -328,7 +354,7 @@ def build_sources(course_dir=None, notebooks=None, notebook_dir=None, solutions=
     for stem in wanted:
         nb = nbformat.read(src_dir / f"{stem}.ipynb", as_version=4)
         try:
-            out = source_notebook(nb, by_nb[stem], solutions, variants)
+            out = source_notebook(nb, by_nb[stem], solutions, variants, digest)
         except ParameterError as exc:
             problems[stem] = str(exc)
             continue

@@ -10,8 +10,11 @@ Modules, one concept each (every checker lives here, none in the science layers)
 - :mod:`workbook.teaching.exercises.partII_lp`           the graders of notebooks 08-11 and 13
 - :mod:`workbook.teaching.exercises.partII_experiments`  the graders of notebooks 14 and 15
 - :mod:`workbook.teaching.exercises.partII_margin`       the graders of notebook 16
-- :mod:`workbook.teaching.exercises.hidden`              the hidden test of the graded release (nbgrader):
-  the registered checker plus, for a function answer, inputs the visible check never uses
+- :mod:`workbook.teaching.exercises.limits`              an answer as plain data, taken under a time and a
+  memory limit (a function answer called on its checker's arguments in a child process): what checkers grade
+- :mod:`workbook.teaching.exercises.hidden`              the hidden test of the graded release (nbgrader): the
+  registered checker in a fresh Python process on the installed package's verified files, plus, for a
+  function answer, inputs the visible check never uses
 - :mod:`workbook.teaching.exercises.variants`            per-student variants of the numeric exercises of
   notebooks 01, 03 and 16 (a course setting): a seed from the student's id, the same for the autograder
 
@@ -25,19 +28,23 @@ when the answer is correct, so a cell can ``assert check("6.1", answer_6_1)``
 (the autograded tests of the nbgrader version, :mod:`workbook.teaching.course`).
 
 Each checker computes its reference from the package (never from a stored
-number) and never raises on a student's answer; :func:`check` turns an
-unexpected error of a checker into a *wrong* verdict as well. A hint points
+number) and never raises on a student's answer; :func:`check` first turns the
+answer into plain data under a time and a memory limit
+(:func:`~workbook.teaching.exercises.limits.freeze`: a function that sleeps,
+exits or allocates without end gets a verdict saying so), then turns an
+unexpected error of a checker (``SystemExit`` included) into a *wrong* verdict. A hint points
 to the equation or the notebook cell to use; it never states the answer, a
 number that brackets it, or the code that computes it.
 """
 from __future__ import annotations
 
-from ...core.errors import ParameterError
+from ...core.errors import ParameterError, ParameterTypeError
 from . import partI_apps, partI_basics, partI_studies, partII_experiments, partII_lp, partII_margin
 from .grading import EXERCISES as REGISTRY
-from .grading import Verdict
+from .grading import Verdict, set_graded_mode
+from .limits import freeze
 
-__all__ = ["CHECKER_MODULES", "load_checkers", "known_exercises", "check"]
+__all__ = ["CHECKER_MODULES", "load_checkers", "known_exercises", "check", "set_graded_mode"]
 
 #: The checker modules (imported above: each registered its checkers on import).
 CHECKER_MODULES = (partI_basics, partI_apps, partI_studies, partII_lp, partII_experiments, partII_margin)
@@ -105,14 +112,20 @@ def check(exercise_id: str, answer, show: bool = True) -> Verdict:
 
     Raises
     ------
+    ParameterTypeError
+        If ``exercise_id`` is not a string.
     ParameterError
         For an unknown exercise id (the message lists the known ones).
     """
+    if not isinstance(exercise_id, str):
+        raise ParameterTypeError(f"exercise_id must be a str such as '6.1' (one of {known_exercises()}), "
+                                 f"got {type(exercise_id).__name__} {exercise_id!r:.60}")
     if exercise_id not in REGISTRY:
         raise ParameterError(f"exercise must be one of {known_exercises()}, got {exercise_id!r}")
+    ex = REGISTRY[exercise_id]
     try:
-        verdict = REGISTRY[exercise_id].checker(answer)
-    except Exception as exc:                     # a checker must never fail on an answer
+        verdict = ex.checker(freeze(answer, ex.cases))
+    except (Exception, SystemExit) as exc:       # a checker must never fail on an answer
         verdict = Verdict(exercise_id, "wrong", f"the checker could not evaluate this answer "
                                                 f"({type(exc).__name__}: {exc}); check its type, shape and unit")
     return _show(verdict) if show else verdict

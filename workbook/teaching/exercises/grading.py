@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import html
 import math
+import os
 from dataclasses import dataclass
 from numbers import Real
 from typing import Callable
@@ -29,7 +30,8 @@ import numpy as np
 from ...core.errors import ParameterError
 
 __all__ = ["VERDICT_STATUSES", "SLIPS", "DESIGN_SLIPS", "Verdict", "Exercise", "EXERCISES", "exercise", "parse_number", "find_slip",
-           "grade_number", "grade_bool", "grade_int", "grade_values", "check_signature"]
+           "grade_number", "grade_bool", "grade_int", "grade_values", "set_graded_mode",
+           "graded_mode", "describe", "answer_dict"]
 
 #: The four outcomes of a check.
 VERDICT_STATUSES = ("correct", "close", "wrong", "not attempted")
@@ -89,6 +91,8 @@ class Exercise:
         Name of the answer variable in the notebook.
     points : int
         Points in the autograded version.
+    cases : tuple of tuple
+        For a function answer: the argument tuples its checker calls it with (empty otherwise).
     """
 
     id: str
@@ -97,6 +101,7 @@ class Exercise:
     checker: Callable
     variable: str
     points: int = 1
+    cases: tuple = ()
 
 
 #: Every registered exercise, ``{id: Exercise}``.
@@ -105,7 +110,7 @@ _KINDS = ("compute", "predict", "design", "derive")
 
 
 def exercise(id: str, notebook: str, kind: str, variable: str | None = None, points: int = 1,
-             unattempted: str | None = None):
+             unattempted: str | None = None, cases=()):
     """Decorator: register ``checker(answer) -> Verdict`` as exercise ``id`` (the one way to register).
 
     Parameters
@@ -123,6 +128,9 @@ def exercise(id: str, notebook: str, kind: str, variable: str | None = None, poi
     unattempted : str, optional
         The message for a ``None`` answer: given, ``None`` is *not attempted* at once, without calling
         the checker (whose reference may take long); otherwise the checker answers ``None`` itself.
+    cases : sequence of tuple
+        For a function answer: the argument tuples the checker calls it with (the answer is called on
+        them, under the limits of :mod:`~workbook.teaching.exercises.limits`, before it is graded).
 
     Returns
     -------
@@ -139,7 +147,8 @@ def exercise(id: str, notebook: str, kind: str, variable: str | None = None, poi
         graded = _with_design_slips(checker, id) if kind == "design" else checker
         registered = graded if unattempted is None else _unless_none(graded, id, unattempted)
         name = variable if variable is not None else "answer_" + id.replace(".", "_")
-        EXERCISES[id] = Exercise(id, notebook, kind, registered, name, int(points))
+        EXERCISES[id] = Exercise(id, notebook, kind, registered, name, int(points),
+                                 tuple(tuple(float(a) for a in c) for c in cases))
         return registered
     return deco
 
@@ -179,6 +188,93 @@ def _unless_none(checker, exercise_id: str, message: str):
     return answered
 
 
+_MODE = {"graded": False}
+
+
+def set_graded_mode(on: bool = True) -> None:
+    """Graded mode on or off: a *close* verdict then says "close", not how close (the course release sets it).
+
+    Parameters
+    ----------
+    on : bool
+        On (the nbgrader release's first cells call it) or off (self-study, the default).
+    """
+    if not isinstance(on, bool):
+        raise ParameterError(f"on must be True or False, got {on!r}")
+    _MODE["graded"] = on
+
+
+def graded_mode() -> bool:
+    """Whether answers are graded (:func:`set_graded_mode`, or the environment variable ``WORKBOOK_GRADED=1``).
+
+    Returns
+    -------
+    bool
+    """
+    return _MODE["graded"] or os.environ.get("WORKBOOK_GRADED", "").strip().lower() in ("1", "true", "yes")
+
+
+def _close(exercise_id: str, rel: float, hint: str) -> Verdict:
+    """*close*: how close (self-study), or only that it is close (graded mode: the next guess is not given)."""
+    how = "close to the reference" if graded_mode() else f"within {100 * rel:.2g} % of the reference"
+    return Verdict(exercise_id, "close", f"{how}; check rounding or the last step ({hint})")
+
+
+def describe(answer) -> str:
+    """A student's answer in a few words for a message: its type and shape, or a short repr (never raises).
+
+    Parameters
+    ----------
+    answer : object
+        A frozen answer (:func:`~workbook.teaching.exercises.limits.freeze`).
+
+    Returns
+    -------
+    str
+    """
+    if isinstance(answer, np.ndarray):
+        return f"an array of shape {answer.shape}" + (f" ({answer.dtype})" if answer.dtype.kind not in "iuf" else "")
+    if isinstance(answer, (list, tuple)) and any(isinstance(a, (list, tuple, np.ndarray, str)) for a in answer):
+        return f"a {type(answer).__name__} of {len(answer)} entries, not all numbers: {answer!r:.50}"
+    return f"{answer!r:.100}"
+
+
+def answer_dict(answer, keys: dict, what: str):
+    """``answer`` as ``{key: value}`` with exactly ``keys``, each of its documented type, or the reason why not.
+
+    Parameters
+    ----------
+    answer : object
+        A frozen answer.
+    keys : dict
+        ``{key: "number" | "bool" | "int"}``: a finite number, ``True``/``False``, a whole number (int).
+    what : str
+        The answer's form as the notebook shows it, for the message (e.g. ``"{'eps': rad/s, 'braking': bool}"``).
+
+    Returns
+    -------
+    dict or str
+        The values (numbers as floats), or a sentence naming the expected form.
+    """
+    if not isinstance(answer, dict) or set(answer) != set(keys):
+        got = sorted(map(str, answer)) if isinstance(answer, dict) else describe(answer)
+        return f"answer with a dict {what} (exactly these keys), got {got}"
+    out = {}
+    for key, kind in keys.items():
+        v = answer[key]
+        if kind == "bool":
+            ok = isinstance(v, (bool, np.bool_))
+        elif kind == "int":
+            ok = isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+        else:
+            ok = _is_number(v) and math.isfinite(float(v))
+        if not ok:
+            name = {"bool": "True or False", "int": "a whole number (int)"}.get(kind, "a finite number")
+            return f"{key!r} must be {name}, got {describe(v)}; answer with {what}"
+        out[key] = bool(v) if kind == "bool" else int(v) if kind == "int" else float(v)
+    return out
+
+
 def _is_number(x) -> bool:
     return isinstance(x, (Real, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
 
@@ -187,8 +283,9 @@ def parse_number(answer, size: int | None = 1):
     """A student's answer as finite number(s), or ``None``: the one parser of every checker (never raises).
 
     A number is a real number of Python or NumPy (``numbers.Real``: also ``Fraction`` or a SymPy
-    ``Float``), not a boolean; lists, tuples and arrays of numbers count entry by entry (flattened).
-    Strings, booleans, complex and non-finite values are not numbers.
+    ``Float``), not a boolean; a flat list, tuple or 1-D array of numbers counts entry by entry.
+    Strings, booleans, complex and non-finite values are not numbers, nor are nested lists or arrays
+    of two or more dimensions (no exercise asks for a matrix).
 
     Parameters
     ----------
@@ -211,6 +308,8 @@ def parse_number(answer, size: int | None = 1):
             return None
         else:
             a = np.asarray(answer)
+            if a.ndim > 1:
+                return None
             if a.dtype.kind in "iuf":
                 values = a.astype(float).reshape(-1)
             elif a.dtype == object and all(_is_number(x) for x in a.flat):
@@ -295,39 +394,6 @@ def _slip_verdict(exercise_id: str, value, reference, rel_correct: float, unit: 
     return Verdict(exercise_id, "wrong", f"{slip} (the answer is wanted in {unit}). {hint}")
 
 
-def check_signature(exercise_id: str, answer, arity: int, what: str) -> Verdict | None:
-    """A *wrong* verdict if the function ``answer`` cannot take ``arity`` positional arguments, else ``None``.
-
-    Parameters
-    ----------
-    exercise_id : str
-        The exercise.
-    answer : callable
-        The student's function.
-    arity : int
-        How many positional arguments the exercise calls it with.
-    what : str
-        The signature asked for, as shown to the student (e.g. ``"f(v, alpha)"``).
-
-    Returns
-    -------
-    Verdict or None
-    """
-    import inspect
-    try:
-        inspect.signature(answer).bind(*range(arity))
-    except TypeError:
-        try:
-            shown = f"{getattr(answer, '__name__', 'your function')}{inspect.signature(answer)}"
-        except (TypeError, ValueError):
-            shown = "your function"
-        return Verdict(exercise_id, "wrong", f"the exercise calls {what} with {arity} argument"
-                                             f"{'s' if arity != 1 else ''}; {shown} cannot take them")
-    except ValueError:                                # no signature to read (a builtin): let the call decide
-        return None
-    return None
-
-
 def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: str,
                  rel_correct: float = 1e-3, rel_close: float = 0.05, abs_tol: float = 0.0,
                  named: dict | None = None) -> Verdict:
@@ -365,7 +431,7 @@ def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: st
                                              f"{np.size(answer)} values")
     v = parse_number(answer)
     if v is None:
-        return Verdict(exercise_id, "wrong", f"answer with a finite number in {unit}, got {answer!r}")
+        return Verdict(exercise_id, "wrong", f"answer with a finite number in {unit}, got {describe(answer)}")
     err = abs(v - reference)
     rel = err / abs(reference) if reference != 0 else math.inf
     if err <= abs_tol or rel <= rel_correct:
@@ -374,8 +440,7 @@ def grade_number(exercise_id: str, answer, reference: float, unit: str, hint: st
     if slipped is not None:
         return slipped
     if rel <= rel_close:
-        return Verdict(exercise_id, "close", f"within {100 * rel:.2g} % of the reference; check rounding or "
-                                             f"the last step ({hint})")
+        return _close(exercise_id, rel, hint)
     return Verdict(exercise_id, "wrong", hint)
 
 
@@ -410,8 +475,8 @@ def grade_values(exercise_id: str, answer, reference, unit: str, hint: str, rel_
     r = np.asarray(reference, dtype=float).reshape(-1)
     a = parse_number(answer, size=None)
     if a is None or a.shape != r.shape:
-        what = "one finite number" if r.size == 1 else f"{r.size} finite numbers"
-        return Verdict(exercise_id, "wrong", f"answer with {what} in {unit}, got {answer!r:.60}")
+        what = "one finite number" if r.size == 1 else f"a tuple or list of {r.size} finite numbers"
+        return Verdict(exercise_id, "wrong", f"answer with {what} in {unit}, got {describe(answer)}")
     err, scale = float(np.max(np.abs(a - r))), float(np.max(np.abs(r)))
     if err <= rel_correct * scale:
         shown = f"{a[0]:.6g}" if a.size == 1 else np.array2string(a, precision=5)
@@ -420,7 +485,7 @@ def grade_values(exercise_id: str, answer, reference, unit: str, hint: str, rel_
     if slipped is not None:
         return slipped
     if err <= rel_close * scale:
-        return Verdict(exercise_id, "close", f"within {100 * err / scale:.2g} % of the reference; {hint}")
+        return _close(exercise_id, err / scale, hint)
     return Verdict(exercise_id, "wrong", hint)
 
 
@@ -445,7 +510,7 @@ def grade_bool(exercise_id: str, answer, reference: bool, hint: str) -> Verdict:
     if answer is None:
         return Verdict(exercise_id, "not attempted", "set the answer to True or False and run the cell again")
     if not isinstance(answer, (bool, np.bool_)):
-        return Verdict(exercise_id, "wrong", f"answer with True or False, got {answer!r}")
+        return Verdict(exercise_id, "wrong", f"answer with True or False (a bool), got {describe(answer)}")
     return Verdict(exercise_id, "correct", str(bool(answer))) if bool(answer) == bool(reference) else \
         Verdict(exercise_id, "wrong", hint)
 
@@ -475,7 +540,7 @@ def grade_int(exercise_id: str, answer, reference: int, hint: str, close: int = 
         return Verdict(exercise_id, "not attempted", "set the answer (a whole number) and run the cell again")
     v = parse_number(answer)
     if v is None or v != int(v):
-        return Verdict(exercise_id, "wrong", f"answer with a whole number, got {answer!r}")
+        return Verdict(exercise_id, "wrong", f"answer with a whole number, got {describe(answer)}")
     d = abs(int(v) - int(reference))
     if d == 0:
         return Verdict(exercise_id, "correct", str(int(v)))
@@ -485,5 +550,5 @@ def grade_int(exercise_id: str, answer, reference: int, hint: str, close: int = 
     if d > close and int(v) in slips:
         return Verdict(exercise_id, "wrong", f"{slips[int(v)]}. {hint}")
     if d <= close:
-        return Verdict(exercise_id, "close", f"off by {d}; {hint}")
+        return Verdict(exercise_id, "close", f"{'close' if graded_mode() else f'off by {d}'}; {hint}")
     return Verdict(exercise_id, "wrong", hint)

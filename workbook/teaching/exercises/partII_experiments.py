@@ -17,7 +17,7 @@ from ...core.validate import check_finite_array
 from ...partII import (MIPProblem, PulseFeedback, analytic_min_time, decimate, feedback_experiments, load_two_mass,
                        min_time, plan_pulse, verify_profile)
 from ...partII.experiments.testbed import JITTER_POOL, RunDraw, Variation, draw_run, virtual_run
-from .grading import Verdict, exercise, grade_values
+from .grading import Verdict, answer_dict, describe, exercise, grade_values, parse_number
 
 __all__: list[str] = []
 
@@ -67,9 +67,13 @@ def _ex_14_3(answer, u_fine=None, params=None) -> Verdict:
     The miss of theta1 on the nominal plant; ``u_fine`` and ``params`` as in 14.1."""
     p = load_two_mass() if params is None else params
     u = _fine_profile(p, u_fine)
+    longest = 4 * len(decimate(u, 5))          # four times the nominal manoeuvre: room for any design
+    u5 = parse_number(answer, size=None)
+    if u5 is None or not 1 <= len(u5) <= longest:
+        got = describe(answer) if u5 is None else f"{len(u5)} samples"
+        return Verdict("14.3", "wrong", f"the answer must be a list or 1-D array of 1 to {longest} numbers "
+                                        f"(5 ms samples in N m), got {got}")
     try:
-        if (u5 := check_finite_array(answer, "u5")).ndim != 1 or len(u5) == 0:
-            raise ParameterError(f"u5 must be a non-empty 1-D array, got shape {u5.shape}")
         miss = abs(verify_profile(p, u5, 0.005, 0.0).final_error[0])
     except (ParameterError, ParameterTypeError, TypeError, ValueError) as exc:
         return Verdict("14.3", "wrong", f"the answer must be a 1-D array of 5 ms samples in N m ({exc})")
@@ -113,9 +117,12 @@ def _ex_15_3(answer, u_loop=None, params=None) -> Verdict:
     Runs of the decimated nominal profile; ``u_loop`` is the 5 ms profile (default: the 1 ms nominal
     LP decimated by 5), ``params`` default ``load_two_mass()``."""
     p = load_two_mass() if params is None else params
+    form = answer_dict(answer, {"band": "number", "max_pulses": "int"}, "{'band': rad, 'max_pulses': int}")
+    if isinstance(form, str):
+        return Verdict("15.3", "wrong", form)
     try:
-        fb = PulseFeedback(band=answer["band"], max_pulses=answer["max_pulses"])
-    except (KeyError, TypeError, IndexError, ValueError, ParameterError, ParameterTypeError) as exc:
+        fb = PulseFeedback(band=form["band"], max_pulses=form["max_pulses"])
+    except (TypeError, ValueError, ParameterError, ParameterTypeError) as exc:
         return Verdict("15.3", "wrong", f"answer with {{'band': rad, 'max_pulses': int}} ({exc})")
     u5 = decimate(_fine_profile(p, None), 5) if u_loop is None else check_finite_array(u_loop, "u_loop")
     st = feedback_experiments(p, u5, 0.005, n_runs=10, seed=1, feedback=fb)

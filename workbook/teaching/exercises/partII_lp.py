@@ -19,7 +19,7 @@ from ...partII import (FAST_SOLVERS, decimate, design_model, discretize, fc_sens
                        rigid_pulse_displacement, sensitivity_matrices_paper, simulate_stickslip, stiffness_sweep,
                        verify_profile)
 from ...partII.experiments.creep_margin import SURVIVE_FACTOR, eps_cap, exact_misses, linear_miss
-from .grading import Verdict, exercise, find_slip, grade_bool, grade_int, grade_number, parse_number
+from .grading import Verdict, describe, exercise, find_slip, grade_bool, grade_int, grade_number, parse_number
 
 __all__: list[str] = []
 
@@ -44,15 +44,18 @@ def _unattempted(eid):
 
 #: Exercise id -> its message for a ``None`` answer (given without computing the reference).
 _NONE = {eid: _unattempted(eid) for eid in _ANSWER}
+#: Entries kept by each cache of parameters and designs (least recently used dropped): the designs
+#: the references need (about 30: exercise 10.4's bisection, 13.x's explorer runs) and a few answers.
+CACHE_SIZE = 64
 
 
-@lru_cache(maxsize=None)
+@lru_cache(maxsize=CACHE_SIZE)
 def _params(**changes):
     p = load_two_mass()
     return p.replace(**changes) if changes else p
 
 
-@lru_cache(maxsize=None)
+@lru_cache(maxsize=CACHE_SIZE)
 def _design(design="nominal", T=None, eps=None, **changes):
     return min_time(_params(**changes), design=design, T=T, eps_velocity=eps, solvers=FAST_SOLVERS)
 
@@ -60,10 +63,9 @@ def _design(design="nominal", T=None, eps=None, **changes):
 def _vector(eid, answer, ref, hint, wrong_refs=()):
     """Grade an array answer against ``ref``; ``wrong_refs`` are ``(array, hint)`` of known slips."""
     a = parse_number(answer, size=None)
-    if a is None:
-        return Verdict(eid, "wrong", f"answer with a list or array of numbers, got {answer!r}")
-    if a.shape != ref.shape:
-        return Verdict(eid, "wrong", f"answer with {ref.size} numbers, got {a.size}")
+    if a is None or a.shape != ref.shape:
+        got = describe(answer) if a is None else f"{a.size} numbers"
+        return Verdict(eid, "wrong", f"answer with a list or 1-D array of {ref.size} numbers, got {got}")
     scale = np.abs(ref).max()
     if np.allclose(a, ref, rtol=1e-6, atol=1e-9 * scale):
         return Verdict(eid, "correct", np.array2string(a, precision=4))

@@ -14,7 +14,7 @@ from ...core.errors import ParameterError, ParameterTypeError
 from ...partII import load_two_mass, min_time
 from ...partII import rigid_body_min_time
 from ...partII.experiments.creep_margin import exact_misses, margin_row
-from .grading import Verdict, exercise, grade_values, parse_number
+from .grading import Verdict, answer_dict, exercise, grade_values
 from .variants import parameters
 
 __all__: list[str] = []
@@ -60,12 +60,12 @@ def _ex_16_3(answer, params=None) -> Verdict:
     Survives: :meth:`~workbook.partII.experiments.creep_margin.MarginRow.survives` (mass 1 never sticks
     inside the profile, and the miss after settling is within twice the linear one)."""
     p = load_two_mass() if params is None else params
+    form = answer_dict(answer, {"eps": "number", "braking": "bool"}, "{'eps': rad/s, 'braking': True or False}")
+    if isinstance(form, str):
+        return Verdict("16.3", "wrong", form)
     try:
-        eps, braking = parse_number(answer["eps"]), bool(answer.get("braking", False))
-        if eps is None:
-            raise ParameterError(f"eps must be a finite number, got {answer['eps']!r}")
-        row = margin_row(p, eps, braking=braking, fc_errors=(0.005, 0.01), k_errors=(), bisect=False)
-    except (KeyError, TypeError, AttributeError, ValueError, IndexError, ParameterError, ParameterTypeError) as exc:
+        row = margin_row(p, form["eps"], braking=form["braking"], fc_errors=(0.005, 0.01), k_errors=(), bisect=False)
+    except (TypeError, ValueError, ParameterError, ParameterTypeError) as exc:
         return Verdict("16.3", "wrong", f"answer with {{'eps': rad/s, 'braking': bool}}, eps below the cap (C2): {exc}")
     found = f"t_min = {row.t_min:.3f} s, miss at +1 % fc {row.fc_rest[0.01]:.4f} rad (linear model: {row.fc_linear[0.01]:.4f})"
     if row.survives(0.01):

@@ -21,7 +21,8 @@ from ...core.errors import ParameterError
 from ...core.sampled import simulate_sampled
 from ...partI import (DampedMass, ImpulseLaw, SampledImpulseController, beta_interval, design_plants,
                       simulate_ideal, stop_ratios)
-from .grading import Verdict, check_signature, exercise, grade_bool, grade_int, grade_number, parse_number
+from .grading import Verdict, exercise, grade_bool, grade_int, grade_number, parse_number
+from .limits import AnswerFunction, freeze
 from .variants import parameters
 
 __all__: list[str] = []
@@ -36,25 +37,32 @@ def _not_attempted(eid: str, what: str) -> Verdict:
     return Verdict(eid, "not attempted", f"set the answer ({what}) and run the cell again")
 
 
-def _call(f, *args):
-    """``f(*args)`` as a float, or None if it fails or is not a finite number."""
-    try:
-        return parse_number(f(*args))
-    except Exception:  # a student's function may raise anything; that is a wrong answer, not a crash
-        return None
+def _as_function(eid: str, answer, cases, what: str, hint: str):
+    """``answer`` called on ``cases`` under the limits (an :class:`AnswerFunction`), or the verdict refusing it."""
+    if answer is None:
+        return _not_attempted(eid, "a function")
+    if not callable(answer):
+        return Verdict(eid, "wrong", f"answer with a function {what}, written with lambda or def, got "
+                                     f"{type(answer).__name__} {answer!r:.40}. " + hint)
+    answer = freeze(answer, cases)             # called here in a child process, under a time and memory limit
+    if answer.binds is False:
+        n = len(cases[0])
+        return Verdict(eid, "wrong", f"the exercise calls {what} with {n} argument{'s' if n != 1 else ''}; "
+                                     f"{answer.name}{answer.signature} cannot take them")
+    failed = [(c, answer.failure(*c)) for c in cases if answer.failure(*c) is not None]
+    if failed:
+        args, why = failed[0]
+        return Verdict(eid, "wrong", f"{what} must return one finite number (a float); on {args} your function "
+                                     f"{why} ({len(failed)} of {len(cases)} cases failed). " + hint)
+    return answer
 
 
 def _grade_function(eid: str, answer, cases, reference, hint: str, what: str, rel: float = 1e-6) -> Verdict:
     """Compare a student's function ``what`` (e.g. ``"f(v, alpha)"``) with ``reference`` on every tuple of ``cases``."""
-    if answer is None:
-        return _not_attempted(eid, "a function")
-    if not callable(answer):
-        return Verdict(eid, "wrong", "answer with a function, written with lambda or def. " + hint)
-    wrong_signature = check_signature(eid, answer, len(cases[0]), what)
-    if wrong_signature is not None:
-        return wrong_signature
-    bad = [c for c in cases if (v := _call(answer, *c)) is None
-           or not math.isclose(v, reference(*c), rel_tol=rel, abs_tol=1e-12)]
+    answer = _as_function(eid, answer, cases, what, hint)
+    if not isinstance(answer, AnswerFunction):
+        return answer
+    bad = [c for c in cases if not math.isclose(answer(*c), reference(*c), rel_tol=rel, abs_tol=1e-12)]
     if not bad:
         return Verdict(eid, "correct", f"agrees with the simulation in all {len(cases)} cases")
     return Verdict(eid, "wrong", f"differs in {len(bad)} of {len(cases)} cases. " + hint)
@@ -120,11 +128,13 @@ def _ex_2_1(answer) -> Verdict:
                         "jump map of eq. (12) with the weight of eq. (6)")
 
 
-@exercise("2.2", _NB[2], "derive", variable="answer_2_2")
+_CASES_2_2 = tuple((v, a) for v in (20.0, -7.5, 0.3) for a in (0.55, 0.75, 0.95))
+
+
+@exercise("2.2", _NB[2], "derive", variable="answer_2_2", cases=_CASES_2_2)
 def _ex_2_2(answer) -> Verdict:
     """The jump map (12) as a function ``f(v, alpha)`` -> velocity right after control (i)."""
-    cases = [(v, a) for v in (20.0, -7.5, 0.3) for a in (0.55, 0.75, 0.95)]
-    return _grade_function("2.2", answer, cases, lambda v, a: _first_jump(a, v),
+    return _grade_function("2.2", answer, _CASES_2_2, lambda v, a: _first_jump(a, v),
                            "notebook 02, introduction: integrate eq. (7) over the impulse, with the weight "
                            "of eq. (6) and the sign of the velocity", "f(v, alpha)", rel=1e-9)
 
@@ -168,21 +178,20 @@ def _ex_3_1(answer) -> Verdict:
                       "both ends of the interval for this alpha")
 
 
-@exercise("3.2", _NB[3], "derive", variable="answer_3_2", points=2)
+_CASES_3_2 = ((2.2,), (3.0,), (5.0,), (9.0,))
+
+
+@exercise("3.2", _NB[3], "derive", variable="answer_3_2", points=2, cases=_CASES_3_2)
 def _ex_3_2(answer) -> Verdict:
     """Largest alpha with a non-empty beta interval, as a function f(r) of r = D_max / D_min > 1."""
-    if answer is None:
-        return _not_attempted("3.2", "a function of r")
     hint = ("notebook 03, the design region after the cycle map: write its two bounds with D_max = r D_min "
             "and find the alpha at which they meet")
-    if not callable(answer):
-        return Verdict("3.2", "wrong", "answer with a function of r, written with lambda or def. " + hint)
-    wrong_signature = check_signature("3.2", answer, 1, "f(r)")
-    if wrong_signature is not None:
-        return wrong_signature
-    for r in (2.2, 3.0, 5.0, 9.0):
-        a_max = _call(answer, r)
-        if a_max is None or not 0.5 < a_max < 1:
+    answer = _as_function("3.2", answer, _CASES_3_2, "f(r)", hint)
+    if not isinstance(answer, AnswerFunction):
+        return answer
+    for (r,) in _CASES_3_2:
+        a_max = answer(r)
+        if not 0.5 < a_max < 1:
             return Verdict("3.2", "wrong", hint)
         for a in (a_max - 2e-3, a_max + 2e-3):
             if 0.5 < a < 1:
@@ -198,11 +207,13 @@ def _ideal_rho(alpha: float, beta: float, D: float) -> float:
     return stop_ratios(simulate_ideal(DampedMass(D), law, [-0.3, 0.0], 50.0))[0]
 
 
-@exercise("3.3", _NB[3], "derive", variable="answer_3_3", points=2)
+_CASES_3_3 = tuple((a, b, D) for a in (0.6, 0.9) for b, D in ((20.0, 25.0), (20.0, 10.0), (30.0, 35.0)))
+
+
+@exercise("3.3", _NB[3], "derive", variable="answer_3_3", points=2, cases=_CASES_3_3)
 def _ex_3_3(answer) -> Verdict:
     """The cycle ratio as a function rho(alpha, beta, D), for kicks that cross (beta > D / 2)."""
-    cases = [(a, b, D) for a in (0.6, 0.9) for b, D in ((20.0, 25.0), (20.0, 10.0), (30.0, 35.0))]
-    return _grade_function("3.3", answer, cases, _ideal_rho, "notebook 03, the cycle map: follow one cycle "
+    return _grade_function("3.3", answer, _CASES_3_3, _ideal_rho, "notebook 03, the cycle map: follow one cycle "
                            "through eq. (14), then eq. (12), then eq. (14) again", "rho(alpha, beta, D)", rel=1e-6)
 
 
