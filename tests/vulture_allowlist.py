@@ -26,7 +26,7 @@ Verification.residual_tf
 
 # The grader process's import hooks (workbook.teaching.exercises.hidden): called by importlib.
 from workbook.teaching.exercises.hidden import _SnapshotFinder, _SnapshotLoader
-_SnapshotLoader.get_filename
+_SnapshotLoader.path_stats
 _SnapshotLoader.get_data
 _SnapshotFinder.find_spec
 

@@ -9,7 +9,7 @@ book        execute every notebook and build a static HTML site
 reproduce   every reproduced or added number next to the paper's (``--json FILE``, ``--compare A B``)
 bench       print the performance table
 course      nbgrader source notebooks of the exercises (``--build``)
-hosting     the README's Binder/Colab links and the notebooks' Colab cell (``--check``)
+hosting     the README's Binder/Colab links and the notebooks' Colab cell (``--check``: fails on a placeholder)
 
 Every error of the package (:class:`~workbook.core.errors.WorkbookError`),
 an unwritable output, Ctrl-C and a closed pipe end in a one-line message on
@@ -135,7 +135,7 @@ def _cmd_bench(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
     from .bench import run
-    run(quick=args.quick)
+    run(quick=args.quick, peers=args.peers)
     return 0
 
 
@@ -153,17 +153,24 @@ def _cmd_course(args) -> int:
 
 
 def _cmd_hosting(args) -> int:
-    from .hosting import apply
+    from .hosting import apply, load_hosting, publish_problems
     root = Path(args.root)
     if not (root / "pyproject.toml").is_file() or not (root / "notebooks").is_dir():
         raise ParameterError(f"--root {args.root!r} is not the workbook's repository (no pyproject.toml, notebooks/)")
+    if args.allow_placeholder and not args.check:
+        raise ParameterError("--allow-placeholder only goes with --check (writing never fails on a placeholder)")
     changed = apply(root, check=args.check)
     verb = "out of step" if args.check else "updated"
     for path in changed:
         print(f"{verb}: {path.relative_to(root)}")
+    host = load_hosting(root)
     if not changed:
-        print("README links and notebook set-up cells are in step with pyproject.toml")
-    return 1 if (args.check and changed) else 0
+        print(f"README links and notebook set-up cells are in step with pyproject.toml ({host.url} at {host.ref})")
+    problems = publish_problems(host)
+    fatal = args.check and not args.allow_placeholder
+    for problem in problems:
+        print(f"{'not published' if fatal else 'note'}: {problem}", file=sys.stderr if fatal else sys.stdout)
+    return 1 if (args.check and changed) or (fatal and problems) else 0
 
 
 def _cmd_reproduce(args) -> int:
@@ -295,6 +302,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=_cmd_reproduce)
     be = sub.add_parser("bench", help="print the performance table against its goals")
     be.add_argument("--quick", action="store_true", help="fewer repetitions")
+    be.add_argument("--peers", action="store_true",
+                    help="only the comparison with what a user would write instead (solve_ivp, linprog, cold processes)")
     be.set_defaults(func=_cmd_bench)
     c = sub.add_parser("course", help="the nbgrader course kit: --build writes course/source/<assignment>/")
     c.add_argument("--build", action="store_true", help="write the nbgrader source notebooks")
@@ -303,7 +312,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=_cmd_course)
     h = sub.add_parser("hosting", help="write the README's Binder/Colab links and the notebooks' Colab cell")
     h.add_argument("--root", default=".", help="the repository folder (default: the current folder)")
-    h.add_argument("--check", action="store_true", help="only list what is out of step (exit 1 if anything is)")
+    h.add_argument("--check", action="store_true",
+                   help="write nothing; exit 1 if anything is out of step or the address is a placeholder")
+    h.add_argument("--allow-placeholder", action="store_true",
+                   help="with --check: report a placeholder address as a note, not a failure (before publishing)")
     h.set_defaults(func=_cmd_hosting)
     return p
 
