@@ -192,3 +192,66 @@ def test_a_text_cut_by_the_slide_edge_is_caught():
         assert any("'a note that runs off the page'" in p and "cut by the edge of the page" in p
                    for p in check_figure(fig, "slides")) is cut
     assert cut is False
+
+
+def _overlap(a, b) -> tuple[float, float]:
+    """Width and height (px) of the intersection of two drawn texts' boxes (negative: a gap)."""
+    ea, eb = a.get_window_extent(), b.get_window_extent()
+    return min(ea.x1, eb.x1) - max(ea.x0, eb.x0), min(ea.y1, eb.y1) - max(ea.y0, eb.y0)
+
+
+def _stacked(gap: float):
+    """Two panels on a 500 px square figure, ``gap`` px between them."""
+    fig = plt.figure(figsize=(5, 5), dpi=100)
+    top = fig.add_axes((0.15, 0.55, 0.8, 0.35))
+    low = fig.add_axes((0.15, 0.1, 0.8, 0.45 - gap / 500))
+    for ax in (top, low):
+        ax.plot([0, 1], [0, 1])
+        ax.tick_params(labelsize=10)
+    top.set_xlabel("time (s)", fontsize=10)
+    low.set_title("lower panel", fontsize=10)
+    fig.canvas.draw()
+    return fig, top, low
+
+
+def test_an_x_label_over_the_title_of_the_panel_below_is_caught_and_a_spaced_one_is_not():
+    fig, top, low = _stacked(40)                          # room for the tick labels and x label, not the title
+    w, h = _overlap(top.xaxis.label, low.title)
+    assert w > 1 and h > 1                                # independent: the two boxes intersect
+    problems = [p for p in check_figure(fig) if "overlaps" in p]
+    assert any("x-axis label 'time (s)'" in p and "title 'lower panel'" in p for p in problems), problems
+    plt.close(fig)
+    fig, top, low = _stacked(100)
+    assert _overlap(top.xaxis.label, low.title)[1] < 0    # independent: a vertical gap between them
+    assert check_figure(fig) == []
+
+
+def test_long_titles_of_side_by_side_panels_running_into_each_other_are_caught():
+    fig, (left, right) = plt.subplots(1, 2, figsize=(5, 3), dpi=100)
+    for ax, name in ((left, "left"), (right, "right")):
+        ax.plot([0, 1], [0, 1])
+        ax.tick_params(labelsize=10)
+        ax.set_title(f"a rather long title of the {name} panel", fontsize=10)
+    fig.canvas.draw()
+    w, h = _overlap(left.title, right.title)
+    assert w > 1 and h > 1
+    problems = [p for p in check_figure(fig) if "overlaps" in p]
+    assert len(problems) == 1 and "'a rather long title of the lef" in problems[0] \
+        and "'a rather long title of the rig" in problems[0], problems
+    left.set_title("left", fontsize=10)
+    right.set_title("right", fontsize=10)
+    assert check_figure(fig) == []
+
+
+def test_texts_of_twin_axes_are_not_collisions():
+    fig, ax = plt.subplots(figsize=(5, 3.5), dpi=100)
+    twin = ax.twinx()
+    ax.plot([0, 1], [0, 1])
+    twin.plot([0, 1], [1, 0], color="C1")
+    for a, name in ((ax, "position"), (twin, "speed")):
+        a.tick_params(labelsize=10)
+        a.set_title(f"{name} over time", fontsize=10)         # both titles at the same place
+    fig.canvas.draw()
+    w, h = _overlap(ax.title, twin.title)
+    assert w > 1 and h > 1                                # they do overlap, but on one panel
+    assert not any("overlaps" in p for p in check_figure(fig))

@@ -37,12 +37,12 @@ def plot_braking(results: dict, axes=None):
     """
     fig, axes = new_figure(2, 1, sharex=True, figsize=(6.4, 5.0), ax=axes)
     for (label, r), col in zip(results.items(), _LINE_COLORS):
-        axes[0].step(r.t, r.u * 1e3, where="post", color=col, label=f"{label}: t_min = {r.t_min:.3f} s")
+        axes[0].step(r.t, r.u * 1e3, where="post", color=col, label=f"{label}:\nt_min = {r.t_min:.3f} s")
         axes[1].plot(r.T * np.arange(r.N + 1), r.x[2], color=col, label=label)
-    axes[0].set_ylabel("input torque u (mN m)")
+    axes[0].set_ylabel("input torque\nu (mN m)")
     legend_outside(axes[0])
     axes[0].set_title("Minimum-time LP profiles (virtual two-mass model)")
-    axes[1].set_ylabel("mass 1: omega1 (rad/s)")
+    axes[1].set_ylabel("mass 1:\nomega1 (rad/s)")
     axes[1].set_xlabel("time t (s)")
     return fig
 

@@ -82,10 +82,10 @@ def plot_ranked_runs(ranked: dict, backlash: float, axes=None, title: str = ""):
         axes[1].step(res.t[:-1], res.u, where="post", color=c, lw=1)
     axes[0].axhspan(-backlash, backlash, color=COLORS["region"], alpha=0.6, lw=0,
                     label=f"± backlash ({backlash * 1e3:g} µm)")
-    axes[0].set_ylabel("motor-side position x (mm)")
+    axes[0].set_ylabel("motor-side\nposition x (mm)")
     legend_outside(axes[0])
     axes[0].set_title(title or "Controlled position (virtual testbed)")
-    axes[1].set_ylabel("control u (N m)")
+    axes[1].set_ylabel("control\nu (N m)")
     axes[1].set_xlabel("time t (s)")
     return fig
 

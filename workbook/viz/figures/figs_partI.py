@@ -542,6 +542,38 @@ def _five_axes(axes):
     return axes
 
 
+def _fig06_axes(axes):
+    """Figure, panels (a)-(e) and the legend's own axes (None: legend right of (b)) of :func:`fig06`.
+
+    Given ``axes`` are checked and used as they are. A new figure is laid out
+    for the style in force: slides (16:9) put (a)-(c) left and (d), (e) and
+    the legend right; paper (one column) stacks full-width panels over the
+    legend; the notebook stacks the panels and puts the legend right of (b).
+    """
+    if axes is not None:
+        axes = _five_axes(axes)
+        return axes[0].figure, axes, None
+    legend_ax, inner = None, 3              # panels above (d): no tick labels on their time axis
+    if active_style() is STYLES["slides"]:
+        fig, grid = new_figure(3, 2, figsize=STYLES["slides"]["figure.figsize"])
+        axes, legend_ax, inner = [grid[0, 0], grid[1, 0], grid[2, 0], grid[0, 1], grid[1, 1]], grid[2, 1], 2
+        axes[2].set_xlabel("time t (s)")
+    elif active_style() is STYLES["paper"]:
+        fig, grid = new_figure(6, 1, figsize=(6.4, 11.0), layout="constrained",
+                               gridspec_kw={"height_ratios": [1, 1, 1, 1, 1, 0.6]})
+        axes, legend_ax = list(grid[:5]), grid[5]
+    else:
+        fig, axes = new_figure(5, 1, figsize=(6.4, 10.5), gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.9],
+                                                                          "hspace": 0.6})
+    for ax in axes[1:4]:
+        ax.sharex(axes[0])
+    for ax in axes[:inner]:
+        ax.tick_params(labelbottom=False)
+    if legend_ax is not None:
+        legend_ax.set_axis_off()
+    return fig, list(axes), legend_ax
+
+
 @register("partI_fig06", "Fig. 6: numerical example, (a) damping, (b) position, (c) velocity, (d) impulses; "
                         "(e) zoom of (c)")
 @figure_function
@@ -574,26 +606,7 @@ def fig06(example=None, sampled=None, ideal=None, zoom=(0.0175, 0.0215), axes=No
     if ideal is None:
         ideal = {a: simulate_ideal(ex.plant, ex.law(a, "ideal"), ex.x0, ex.t_final)
                  for a in ex.alphas}
-    legend_ax = None
-    if axes is None and active_style() is STYLES["slides"]:   # a 16:9 page: (a)-(c) left, (d), (e) right
-        fig, grid = new_figure(3, 2, figsize=STYLES["slides"]["figure.figsize"])
-        axes, legend_ax = [grid[0, 0], grid[1, 0], grid[2, 0], grid[0, 1], grid[1, 1]], grid[2, 1]
-        legend_ax.set_axis_off()
-        for ax in axes[1:4]:
-            ax.sharex(axes[0])
-        for ax in axes[:2]:
-            ax.tick_params(labelbottom=False)
-        axes[2].set_xlabel("time t (s)")
-    elif axes is None:
-        fig, axes = new_figure(5, 1, figsize=(6.4, 10.5), gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.9],
-                                                                          "hspace": 0.6})
-        for ax in axes[1:4]:
-            ax.sharex(axes[0])
-        for ax in axes[:3]:
-            ax.tick_params(labelbottom=False)
-    else:
-        axes = _five_axes(axes)
-        fig = axes[0].figure
+    fig, axes, legend_ax = _fig06_axes(axes)
     t = np.linspace(0, ex.t_final, 2001)
     axes[0].step(t, ex.plant.damping(t), where="post", color=COLORS["muted"])
     rate = f"{1e-3 / ex.dt:g} kHz"
@@ -704,7 +717,9 @@ def plot_regimes(runs, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    fig, axes = new_figure(1, len(runs), figsize=(4.2 * len(runs), 3.8), ax=axes, squeeze=False)
+    column = axes is None and active_style() in (STYLES["paper"], STYLES["slides"])   # legend below, titles wrapped
+    fig, axes = new_figure(1, len(runs), figsize=(4.2 * len(runs), 4.6 if column else 3.8), ax=axes, squeeze=False,
+                           **({"layout": "constrained"} if column else {}))
     handles = {}
     for ax, (name, res) in zip(np.ravel(axes), runs.items()):
         plot_phase(res, ax=ax, mark_impulses=False, lw=1)
@@ -713,8 +728,11 @@ def plot_regimes(runs, axes=None):
             if ev:
                 handles[label] = ax.vlines([e.x for e in ev], [e.v_before for e in ev], [e.v_after for e in ev],
                                            color=color, lw=1.5, label=label)
-        ax.set_title(f"{name}:\n{res.count('ii')} kicks (ii), {res.count('i')} jumps (i)")
-    if handles:
+        ax.set_title((name.replace(", ", ",\n", 1) if column else name)
+                     + f":\n{res.count('ii')} kicks (ii), {res.count('i')} jumps (i)")
+    if handles and column:
+        fig.legend(handles=list(handles.values()), loc="outside lower center", ncols=len(handles))
+    elif handles:
         legend_outside(np.ravel(axes)[-1], handles=list(handles.values()))
     return fig
 

@@ -17,6 +17,8 @@ import math
 from functools import lru_cache
 
 import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from ...partI import LinearAxis, detection, frf, load_linear_axis, load_study_settings, numerical_example, sampling
 from .registry import register
@@ -55,28 +57,33 @@ def plot_pulse_study(rows, alpha: float, axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    fig, axes = new_figure(2, 1, figsize=(6.4, 6.8), sharex=True, ax=axes)
+    fig, axes = new_figure(2, 1, figsize=(6.4, 6.8), sharex=True, ax=axes, layout="constrained")
+    keys = []                               # one legend: the colour names D, the style names the curve
     for (D, rs), c in zip(_by(rows, "D").items(), _CYCLE):
         w = np.array([r["width (s)"] for r in rs]) * 1e3
         err = lambda k: np.array([r[k] for r in rs]) - (1 - 2 * alpha)  # noqa: E731
-        axes[0].plot(w, err("ratio exact"), "-", color=c, label=f"D = {D:g} 1/s: exact")
-        axes[0].plot(w, err("ratio first"), "--", color=c, label="first order −(1 − α) D w")
-        axes[0].plot(w, err("ratio sim"), "o", color=c, ms=4, label="simulated")
-        axes[0].plot(w, err("orbit sim"), "s", color=c, ms=5, mfc="none", label="simulated, orbit v + D x")
+        keys.append(axes[0].plot(w, err("ratio exact"), "-", color=c, label=f"D = {D:g} 1/s")[0])
+        axes[0].plot(w, err("ratio first"), "--", color=c)
+        axes[0].plot(w, err("ratio sim"), "o", color=c, ms=4)
+        axes[0].plot(w, err("orbit sim"), "s", color=c, ms=5, mfc="none")
         adv = lambda k: np.array([r[k] for r in rs]) * 1e3  # noqa: E731
-        axes[1].plot(w, adv("advance exact (m)"), "-", color=c, label=f"D = {D:g} 1/s: exact")
+        axes[1].plot(w, adv("advance exact (m)"), "-", color=c)
         axes[1].plot(w, adv("advance first (m)"), "--", color=c)
         axes[1].plot(w, adv("advance sim (m)"), "o", color=c, ms=4)
+    ink = "k"
+    keys += [Line2D([], [], color=ink, ls="-", label="exact"),
+             Line2D([], [], color=ink, ls="--", label="first order:\n−(1 − α) D w, v₀ w (1 − α)"),
+             Line2D([], [], color=ink, ls="none", marker="o", ms=4, label="simulated"),
+             Line2D([], [], color=ink, ls="none", marker="s", ms=5, mfc="none", label="simulated,\norbit v + D x")]
     axes[0].set_xscale("log")
     axes[0].set_ylabel("ratio − (1 − 2α)\n(-)")
     axes[0].set_title(f"velocity ratio across the pulse, α = {alpha:g}")
-    legend_outside(axes[0])
+    legend_outside(axes[0], handles=keys)
     axes[1].set_xscale("log")
     axes[1].set_yscale("log")
     axes[1].set_xlabel("pulse width w (ms)")
     axes[1].set_ylabel("advance during\nthe pulse (mm)")
-    axes[1].set_title("position advance: exact (line), v₀ w (1 − α) (dashed), simulated (dots)")
-    legend_outside(axes[1])
+    axes[1].set_title("position advance during the pulse")
     return fig
 
 
@@ -145,8 +152,8 @@ def plot_sampling_sweep(rows, axes=None):
         ax.set_xscale("log")
         legend_outside(ax)
     axes[1].set_xlabel("sampling rate (Hz)")
-    axes[0].set_ylabel("number of impulses (-)")
-    axes[1].set_ylabel("settling time into ±3 mm (ms)")
+    axes[0].set_ylabel("number of\nimpulses (-)")
+    axes[1].set_ylabel("settling time\ninto ±3 mm (ms)")
     axes[0].set_title("impulses of the sampled law (numerical example)")
     axes[1].set_title("settling time")
     return fig
@@ -243,27 +250,35 @@ def plot_frf(experiments, dt: float, paper=(22.15, 2.077e4), axes=None):
     FigurePlot
         The figure, the axes drawn into and the artists added (:class:`~workbook.viz.figures.style.FigurePlot`).
     """
-    fig, axes = new_figure(3, 1, sharex=True, figsize=(7, 7), ax=axes)
+    fig, axes = new_figure(3, 1, sharex=True, figsize=(7, 7), ax=axes, height_ratios=(1.4, 1, 1))
     for (label, (f, H, coh, fit)), c in zip(experiments.items(), _CYCLE):
         sel = (f >= fit.band[0]) & (f <= fit.band[1])
         axes[0].loglog(f[sel], np.abs(H[sel]), ".", color=c, ms=2, alpha=0.6)
         Hm = frf.model_frf(f[sel], fit.d, fit.b, dt)
         axes[0].loglog(f[sel], np.abs(Hm), "-", color=c, lw=1,
-                       label=f"{label}: d = {fit.d:.4g} 1/s, b = {fit.b:.4g}")
+                       label=f"{label}:\nd = {fit.d:.4g} 1/s, b = {fit.b:.4g}")
         axes[1].semilogx(f[sel], np.degrees(np.angle(H[sel])), ".", color=c, ms=2, alpha=0.6)
         axes[1].semilogx(f[sel], np.degrees(np.angle(Hm)), "-", color=c, lw=1)
         axes[2].semilogx(f[sel], coh[sel], "-", color=c, lw=1)
     fl = np.geomspace(0.01, 50, 200)
     axes[0].loglog(fl, np.abs(frf.model_frf(fl, *paper)), "k--", lw=0.8,
-                   label=f"paper: {paper[1]:.4g} / (s + {paper[0]:g})")
+                   label=f"paper:\n{paper[1]:.4g} / (s + {paper[0]:g})")
     axes[1].semilogx(fl, np.degrees(np.angle(frf.model_frf(fl, *paper))), "k--", lw=0.8)
-    axes[0].set_ylabel("|v / u| ((mm/s) / (N m))")
-    axes[1].set_ylabel("phase (deg)")
-    axes[2].set_ylabel("coherence (-)")
+    axes[0].set_ylabel("|v / u|\n((mm/s) / (N m))")
+    axes[1].set_ylabel("phase\n(deg)")
+    axes[2].set_ylabel("coherence\n(-)")
     axes[2].set_xlabel("frequency (Hz)")
     axes[0].set_title("virtual axis (simulated, cf. Fig. 8): H1 estimate (dots), fit (lines)")
     legend_outside(axes[0])
     return fig
+
+
+def _plain_log_ticks(axis):
+    """Ticks of a log axis at 1, 2 and 5 of every decade, written as plain numbers (20, 50, 100, 200)."""
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+    axis.set_minor_locator(LogLocator(base=10, subs=(3.0, 4.0, 6.0, 7.0, 8.0, 9.0)))
+    axis.set_minor_formatter(NullFormatter())
 
 
 @figure_function
@@ -288,7 +303,7 @@ def plot_pareto(studies, titles=None, axes=None):
     """
     studies = [studies] if hasattr(studies, "tuned") else list(studies)
     if axes is None:
-        fig, axes = new_figure(len(studies), 1, figsize=(6.4, 4 * len(studies)), squeeze=False)
+        fig, axes = new_figure(len(studies), 1, figsize=(6.4, 4 * len(studies)), squeeze=False, layout="constrained")
         axes = axes[:, 0]
     else:
         fig = axes[0].figure
@@ -309,6 +324,7 @@ def plot_pareto(studies, titles=None, axes=None):
         ax.axvline(study.norm_budget, color=COLORS["muted"], ls=":", lw=0.8, label="norm budget")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        _plain_log_ticks(ax.yaxis)
         u = study.setup.units
         ax.set_xlabel(f"worst-case ∫|u| dt ({u['input_integral']})")
         ax.set_ylabel("worst-case settling time (ms)")

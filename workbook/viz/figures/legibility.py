@@ -12,6 +12,9 @@ figure and names, in plain words, every
 - legend entry whose handle cannot be seen (no visible line, marker too
   small, fully transparent);
 - legend or inset axes whose box covers plotted data;
+- title, axis label, tick label or offset text of one axes drawn over one of
+  another axes (more than a pixel each way; twin axes, which share one box,
+  are one panel), e.g. an x label over the title of the panel below;
 - text cut by the edge of the page (``bbox="standard"``: the slides).
 
 *Data* are what a reader reads values from: lines in data coordinates (their
@@ -385,9 +388,10 @@ def check_figure(fig, style: str = "notebook", display_width_px=None) -> list[st
     Draws the figure (with the rcParams in force, so call it where the
     figure is shown or exported, e.g. inside
     :func:`~workbook.viz.figures.style.use_style`) and reports texts under
-    the style's minimum, legend entries whose handle cannot be seen, and
+    the style's minimum, legend entries whose handle cannot be seen,
     legends or inset axes whose box covers data (see the module docstring
-    for what counts as data).
+    for what counts as data), and texts of one axes' frame drawn over those
+    of another axes.
 
     Parameters
     ----------
@@ -415,7 +419,34 @@ def check_figure(fig, style: str = "notebook", display_width_px=None) -> list[st
     problems += _small_texts(model, texts)
     problems += _legend_problems(fig, axes, model, renderer, factor)
     problems += _inset_problems(axes, renderer)
+    problems += _text_collisions(texts, renderer)
     return problems
+
+
+#: Texts that belong to the frame of an axes (title, labels, ticks) and may collide with another axes'.
+_FRAME_ROLES = ("title", "x-axis label", "y-axis label", "x tick label", "y tick label", "x-axis offset text",
+                "y-axis offset text")
+
+
+def _text_collisions(texts, renderer) -> list[str]:
+    """Frame texts (:data:`_FRAME_ROLES`) of one axes drawn over those of another, twins excepted.
+
+    Two texts collide when their boxes intersect by more than 1 px in both
+    directions; twin axes (``twinx``/``twiny``: the same box) are one panel.
+    """
+    frame = [(t, role, ax, t.get_window_extent(renderer)) for _, t, role, ax in texts
+             if role in _FRAME_ROLES and ax is not None]
+    out = []
+    for i, (t, role, ax, box) in enumerate(frame):
+        for u, role_u, ax_u, box_u in frame[i + 1:]:
+            if ax_u is ax or ax_u.bbox.bounds == ax.bbox.bounds:      # same axes, or its twin
+                continue
+            w = min(box.x1, box_u.x1) - max(box.x0, box_u.x0)
+            h = min(box.y1, box_u.y1) - max(box.y0, box_u.y0)
+            if w > 1.0 and h > 1.0:                                   # more than a pixel each way
+                out.append(f"{role} {t.get_text()[:30]!r} of {_axes_name(ax)} overlaps {role_u} "
+                           f"{u.get_text()[:30]!r} of {_axes_name(ax_u)}")
+    return out
 
 
 def _cut_by_page(fig, model, renderer, texts) -> list[str]:
