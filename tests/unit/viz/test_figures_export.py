@@ -162,3 +162,17 @@ def test_palette_is_colour_blind_safe():
            "impulse_i": "#c00000", "impulse_ii": "#7030a0", "region": "#9dc3e6"}
     assert palette_distance(old)["deuteranopia"][0] < 12      # the check sees the former problem
     assert len(set(COLORS.values())) == len(COLORS)
+
+
+def test_paper_panels_keep_their_width():
+    """A legend beside a panel would leave it a sliver of the 3.5 in column (Table I sweep: 0.17 in); it goes below."""
+    from workbook.viz.figures import export
+    from workbook.viz.figures.registry import REGISTRY
+    narrow = {}
+    for key in REGISTRY:
+        with export.drawn(key, "paper") as fig:
+            width = fig.get_size_inches()[0]
+            panels = [ax.get_position().width * width for ax in fig.axes if ax.get_visible()]
+            if min(panels) < 1.0:
+                narrow[key] = round(min(panels), 2)
+    assert not narrow, f"panels under 1 in wide in the paper style: {narrow}"

@@ -123,6 +123,8 @@ def _fit(fig, style: str):
     if style == "slides":
         fig.set_layout_engine("constrained")               # makes room for outside legends and wrapped titles
         return
+    if _legend_below_figure(fig):                          # a column has no room beside the axes
+        fig.set_layout_engine("constrained")
     pad = 2 * STYLES[style]["savefig.pad_inches"]
     for _ in range(4):                                     # the legend's width does not shrink with the figure
         fig.canvas.draw()
@@ -130,6 +132,40 @@ def _fit(fig, style: str):
         if drawn <= width * 1.005:
             break
         fig.set_size_inches(fig.get_size_inches()[0] - (drawn - width), height)
+
+
+def _legend_below_figure(fig) -> bool:
+    """Move the legend right of its axes (:func:`~workbook.viz.figures.style.legend_outside`) below the figure.
+
+    Beside the axes it would leave them a fraction of the 3.5 in column
+    (the paper export narrows the figure until it fits). The legends of a
+    panel and its twin become one; figures with such legends on several
+    panels keep them (their panels are then narrowed).
+
+    Returns
+    -------
+    bool
+        True if a legend was moved.
+    """
+    outside = []
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        if leg is not None and leg.get_visible():
+            x0 = leg.get_bbox_to_anchor().transformed(ax.transAxes.inverted()).x0
+            if x0 >= 1.0:
+                outside.append((ax, leg))
+    if not outside or len({ax.bbox.bounds for ax, _ in outside}) != 1:    # one panel (or it and its twin)
+        return False
+    handles, labels, titles = [], [], []
+    for _, leg in outside:
+        handles += leg.legend_handles
+        labels += [t.get_text() for t in leg.get_texts()]
+        titles.append(leg.get_title().get_text())
+        leg.remove()
+    two = len(labels) > 3 and max(len(x) for x in labels) <= 24            # two columns when they fit
+    fig.legend(handles, labels, title=" / ".join(t for t in titles if t) or None, loc="outside lower center",
+               ncol=2 if two else 1, frameon=False)
+    return True
 
 
 @contextlib.contextmanager
