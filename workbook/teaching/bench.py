@@ -191,6 +191,37 @@ def _partII_rows(repeat: int):
     return rows
 
 
+def _sample_time_rows(repeat: int):
+    """Part II minimum-time search with the defaults at T = 5 ms down to 0.01 ms (nominal; robust at 0.01 ms).
+
+    One run each (the finest take tens of seconds; ``--quick`` stops at
+    0.05 ms); the note gives N, the LPs (at the finest T / in all), the peak
+    memory of the process so far and, on the last nominal row, the growth
+    exponent of time over N from 0.2 ms down.
+    """
+    import resource
+    from ..partII import load_two_mass, min_time
+    p = load_two_mass()
+    rows, pts = [], []
+    for T, design in ((5e-3, "nominal"), (1e-3, "nominal"), (2e-4, "nominal"), (1e-4, "nominal"),
+                      (5e-5, "nominal"), (2e-5, "nominal"), (1e-5, "nominal"), (1e-5, "robust")):
+        if repeat == 1 and T < 5e-5:
+            continue
+        r = [None]
+        t = best_of(lambda: r.__setitem__(0, min_time(p, T=T, design=design)), 1)
+        res = r[0]
+        if design == "nominal":
+            pts.append((res.N, t))
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024          # KiB on Linux
+        note = (f"N={res.N}, {len(res.history)}/{res.n_solves} LPs, peak memory {rss:.0f} MiB"
+                + ("" if res.stopped_by is None else f"; stopped: {res.stopped_by}"))
+        if design == "nominal" and len(pts) >= 4 and pts[-1][0] == max(q[0] for q in pts):
+            n, s = np.log([q[0] for q in pts[2:]]), np.log([q[1] for q in pts[2:]])
+            note += f"; time ~ N^{np.polyfit(n, s, 1)[0]:.2f} from 0.2 ms down"
+        rows.append((f"Part II min-time search, defaults, T = {T * 1e3:g} ms, {design}", t, None, note))
+    return rows
+
+
 def median_of(func: Callable[[], object], repeat: int) -> tuple[float, float]:
     """Median and worst wall-clock time of repeated calls.
 
@@ -307,7 +338,7 @@ def _peer_rows(repeat: int):
 
 #: Sections in print order; later parts append theirs.
 SECTIONS: list[Callable[[int], list]] = [_reference_rows, _partI_rows, _explorer_rows, _explorer_partII_rows,
-                                         _partII_rows,
+                                         _partII_rows, _sample_time_rows,
                                          _stickslip_rows]
 
 

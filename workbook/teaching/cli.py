@@ -273,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--decimate", type=_positive_int, default=1,
                     help="export every M-th sample, each held M*T (5 for the paper's 5 ms loop)")
     lp.add_argument("--coarse-T", type=_positive_float, default=None,
-                    help="search at this coarser sampling time first (e.g. 0.001 for --T 0.0001)")
+                    help="search at this coarser sampling time first (default: below --T 0.0005 a cascade of 10x coarser searches up to 0.001)")
     lp.add_argument("--time-limit", type=_positive_float, default=20.0, help="per-LP time limit in s")
     lp.add_argument("--time-budget", type=_positive_float, default=120.0,
                     help="wall-time budget of the whole search in s (default 120)")

@@ -427,3 +427,39 @@ def test_search_state_machine_on_a_synthetic_boundary(n_star, miss, steps):
         assert s.lo < n_star <= (s.hi or n_star)
     assert (s.lo, s.hi, s.state) == (n_star - 1, n_star, "bracketed")
     assert steps <= {r.step for r in s.records} and len(s.records) < 20
+
+
+@pytest.mark.slow
+def test_a_fine_T_starts_coarse_by_default_and_finds_the_same_N(params, monkeypatch):
+    """Below 0.5 ms the default search starts at 10 T (then 1 ms): the same N as the search at T alone."""
+    from workbook.partII.lp import search
+    limits = []
+    real = search.solve_lp
+
+    def spy(spec, N, time_limit=None):
+        limits.append((spec.T, N, time_limit))
+        return real(spec, N, time_limit)
+    monkeypatch.setattr(search, "solve_lp", spy)
+    auto = min_time(params, T=2e-4)
+    fine = [lim for lim in limits if lim[0] == 2e-4]
+    assert {lim[0] for lim in limits} == {1e-3, 2e-4} and len(fine) == len(auto.history) <= 3
+    limits.clear()
+    alone = min_time(params, T=2e-4, coarse_T=2e-4)            # no pre-search
+    assert {lim[0] for lim in limits} == {2e-4} and alone.N == auto.N
+    assert len(fine) < alone.n_solves                             # fewer LPs at the fine T
+
+
+def test_per_lp_limit_grows_with_N(params, monkeypatch):
+    """Up to LIMIT_SAMPLES samples an LP gets time_limit; beyond, in proportion to N (no LP is solved here)."""
+    from workbook.partII.lp import search
+    seen = []
+
+    def fake(spec, N, time_limit=None):
+        seen.append((N, time_limit))
+        raise SolverError("stop here")
+    monkeypatch.setattr(search, "solve_lp", fake)
+    for T in (1e-3, 2e-5):
+        with pytest.raises(SolverError):
+            min_time(params, T=T, coarse_T=T, time_limit=20.0)
+    (n1, l1), (n2, l2) = seen
+    assert l1 == 20.0 and n2 > search.LIMIT_SAMPLES and l2 == pytest.approx(20.0 * n2 / search.LIMIT_SAMPLES)

@@ -24,9 +24,10 @@ from ...core.errors import ParameterError, SolverError
 from ...core.validate import check_callback, check_int, check_positive
 from .lpsize import BETWEEN, SPARSE_BLOCK
 from ..params import TwoMassParameters, load_two_mass
-from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, solve_lp
+from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, refuse_too_large, solve_lp
 
-__all__ = ["DEFAULT_TIME_BUDGET", "LPRecord", "MinTimeResult", "min_time"]
+__all__ = ["DEFAULT_TIME_BUDGET", "AUTO_COARSE_BELOW", "AUTO_COARSE_FACTOR", "LIMIT_SAMPLES", "LPRecord",
+           "MinTimeResult", "min_time"]
 
 #: Default wall-time budget (s) of one search, coarse pre-search included.
 DEFAULT_TIME_BUDGET = 120.0
@@ -34,6 +35,12 @@ _GROW = 1.3               # geometric growth of N while no feasible N is known
 _SECANT_TRIES = 3         # unbounded: secant steps that fell short before growing instead
 _STALLS = 2               # bracketed: secant steps that did not halve the bracket before bisecting
 _START = (1.02, 1.06)     # first two N, as multiples of the rigid-body bound
+#: Below this sampling time (s) a search without ``coarse_T`` starts at ``AUTO_COARSE_FACTOR`` times it
+#: (and that search again, down the cascade): the fine search then needs two or three LPs.
+AUTO_COARSE_BELOW = 5e-4
+AUTO_COARSE_FACTOR = 10.0
+#: The per-LP time limit of a search grows with N beyond this many samples (``time_limit`` per this many).
+LIMIT_SAMPLES = 10000
 
 
 @dataclass(frozen=True)
@@ -350,7 +357,8 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     N_max : int, optional
         Give up above this ``N``; default 20 x the rigid-body bound.
     time_limit : float
-        Time limit (s) of each LP (build and solver attempts).
+        Time limit (s) of each LP (build and solver attempts) up to
+        :data:`LIMIT_SAMPLES` samples; a larger LP gets it in proportion to ``N``.
     solvers : sequence of str
         See :func:`solve_profile`.
     progress : bool or callable
@@ -364,6 +372,9 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
         Search at this coarser sampling time first, and start the fine
         search at its boundary (with the miss slope it measured): usually
         two fine LPs. The fine result is still proved to one sample.
+        Default: for ``T`` below :data:`AUTO_COARSE_BELOW` (0.5 ms) a cascade
+        of searches at 10 times coarser sampling times, up to 1 ms; ``coarse_T
+        = T`` searches at ``T`` alone.
     block : int
         Samples per block of the sparse form (see :func:`solve_profile`).
     time_budget : float
@@ -405,27 +416,36 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     if coarse is not None:
         _check_scale(coarse, coarse.rigid_bound().t_min, "coarse_T")
     say = (print if progress is True else progress) if progress else None
-    return _min_time(spec, N_max, time_budget, say, t0, coarse if coarse and coarse.T > spec.T else None)
+    auto = coarse_T is None
+    return _min_time(spec, N_max, time_budget, say, t0, coarse if coarse and coarse.T > spec.T else None, auto)
 
 
 def _min_time(spec: LPSpec, N_max: int | None, time_budget: float, say, t0: float,
-              coarse_spec: LPSpec | None = None) -> MinTimeResult:
-    """:func:`min_time` on a spec (checked arguments): the coarse pre-search, if any, then the search at ``spec.T``."""
+              coarse_spec: LPSpec | None = None, auto: bool = False) -> MinTimeResult:
+    """:func:`min_time` on a spec (checked arguments): the coarse pre-search, if any, then the search at ``spec.T``.
+
+    With ``auto`` and no ``coarse_spec``, a ``T`` below :data:`AUTO_COARSE_BELOW`
+    is searched at ``AUTO_COARSE_FACTOR T`` first (itself by the same rule).
+    """
     T = spec.T
     rb = spec.rigid_bound()
     _check_scale(spec, rb.t_min)
     lo = max(1, int(math.floor(rb.t_min / T)))                 # infeasible: below the rigid-body bound
+    refuse_too_large(spec, lo + 1)                             # before any coarse search: the fine LPs are larger
+    if auto and coarse_spec is None and T < AUTO_COARSE_BELOW:
+        coarse_spec = spec.at(min(AUTO_COARSE_FACTOR * T, AUTO_COARSE_BELOW * 2))
     N_max = max(lo + 2, int(math.ceil(20 * rb.t_min / T))) if N_max is None else N_max
     start = [max(lo + 1 + i, int(math.ceil(f * rb.t_min / T))) for i, f in enumerate(_START)]
     coarse, slope = None, None
     if coarse_spec is not None:
-        coarse = _min_time(coarse_spec, None, time_budget, say, time.perf_counter())
+        coarse = _min_time(coarse_spec, None, time_budget - (time.perf_counter() - t0), say, time.perf_counter(),
+                           None, auto)
         start, slope = _coarse_start(coarse, lo, T)
     search = _Search(T, lo, N_max, start, slope)
     n_before = coarse.n_solves if coarse else 0
 
     def solve(N: int, left: float) -> LPResult:     # the spec is checked: build and solve only
-        return solve_lp(spec, N, min(spec.time_limit, left))
+        return solve_lp(spec, N, min(spec.time_limit * max(1.0, N / LIMIT_SAMPLES), left))
 
     best, stopped_by = _drive(search, solve, t0, time_budget, n_before, say,
                               lambda lp: _check_reachable(search, lp, spec.x_f, spec.time_limit))

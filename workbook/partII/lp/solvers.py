@@ -542,6 +542,26 @@ def _lean_first(spec: LPSpec, N: int, deadline: float):
     return status, "CLARABEL", miss, [("CLARABEL", status, dt)], v
 
 
+def refuse_too_large(spec: LPSpec, N: int) -> None:
+    """Refuse, before building it, an LP of ``spec`` at ``N`` samples above ``spec.max_nonzeros``.
+
+    Parameters
+    ----------
+    spec : LPSpec
+    N : int
+        Number of input samples, >= 2.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``T``, the estimated size and the limit.
+    """
+    size = spec.size(N)
+    if size.nonzeros > spec.max_nonzeros:
+        raise ParameterError(f"LP too large, not built: T = {spec.T:g} s, {size.describe()}; above max_nonzeros = "
+                             f"{spec.max_nonzeros:,}. Use a larger T or raise max_nonzeros")
+
+
 def solve_lp(spec: LPSpec, N: int, time_limit: float | None = None) -> LPResult:
     """Decide the LP of ``spec`` at ``N`` samples: refuse it if too large, build it, try the solvers.
 
@@ -568,10 +588,7 @@ def solve_lp(spec: LPSpec, N: int, time_limit: float | None = None) -> LPResult:
     ParameterError
         If the LP's estimated size is above ``spec.max_nonzeros`` (it is not built).
     """
-    size = spec.size(N)
-    if size.nonzeros > spec.max_nonzeros:
-        raise ParameterError(f"LP too large, not built: T = {spec.T:g} s, {size.describe()}; above max_nonzeros = "
-                             f"{spec.max_nonzeros:,}. Use a larger T or raise max_nonzeros")
+    refuse_too_large(spec, N)
     t0 = time.perf_counter()
     limit = spec.time_limit if time_limit is None else time_limit
     lean = _lean_first(spec, N, t0 + limit)
