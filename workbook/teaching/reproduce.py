@@ -183,7 +183,7 @@ def _continuous_rec(c: _Context) -> Record:
     return _rec("partII.t_min_continuous_s", r.t_min, None, "s",
                 f"N = {r.N} samples of a free sample time T* = {r.T_star * 1e3:.5f} ms (the search's N T is "
                 f"{r.t_grid:.3f} s); it converges to about 0.72034 s as T -> 0 (notebook 10)", "10", "bisection",
-                bracket=r.width)
+                bracket=max(r.width, r.tol))     # the requested width: the steps to it depend on rounding
 
 
 def _partII_interior(c: _Context) -> list[Record]:
