@@ -22,7 +22,36 @@ import numpy as np
 
 from .validate import check_finite_array
 
-__all__ = ["Plant"]
+__all__ = ["Plant", "rk4_step"]
+
+
+def rk4_step(rhs, t, x, u, h: float):
+    """One classical Runge-Kutta step of ``dx/dt = rhs(t, x, u)`` with ``u`` held.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, x, u) -> dx/dt``; may be vectorised (``x`` of shape
+        ``(n_states, m)`` with ``t`` and ``u`` of shape ``(m,)``).
+    t : float or ndarray
+        Time(s) at the start of the step (s).
+    x : ndarray
+        State(s) at ``t``.
+    u : float or ndarray
+        Input(s), held over the step.
+    h : float
+        Step (s).
+
+    Returns
+    -------
+    ndarray
+        State(s) at ``t + h``.
+    """
+    k1 = rhs(t, x, u)
+    k2 = rhs(t + h / 2, x + h / 2 * k1, u)
+    k3 = rhs(t + h / 2, x + h / 2 * k2, u)
+    k4 = rhs(t + h, x + h * k3, u)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 class Plant(ABC):
@@ -112,11 +141,6 @@ class Plant(ABC):
         h = dt / n
         x = np.asarray(x, dtype=float)
         for i in range(n):
-            ti = t + i * h
-            k1 = self.rhs(ti, x, u)
-            k2 = self.rhs(ti + h / 2, x + h / 2 * k1, u)
-            k3 = self.rhs(ti + h / 2, x + h / 2 * k2, u)
-            k4 = self.rhs(ti + h, x + h * k3, u)
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = rk4_step(self.rhs, t + i * h, x, u, h)
         return x
 

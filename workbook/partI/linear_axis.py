@@ -36,7 +36,7 @@ import numpy as np
 
 from ..core.errors import NumericalError, ParameterError
 from ..core.params import ParameterSet, load_parameters
-from ..core.plant import Plant
+from ..core.plant import Plant, rk4_step
 from ..core.roots import bracketed_root
 from ..core.sampled import SampledResult, simulate_sampled
 from ..core.validate import check_int, check_positive, check_range
@@ -476,12 +476,7 @@ def fine_states(plant: Plant, x, u, dt: float, n_fine: int = 16) -> np.ndarray:
     xi = x[:, :-1].copy()
     for j in range(n_fine):
         out[:, :, j] = xi
-        tj = t + j * h
-        k1 = plant.rhs(tj, xi, u)
-        k2 = plant.rhs(tj + h / 2, xi + h / 2 * k1, u)
-        k3 = plant.rhs(tj + h / 2, xi + h / 2 * k2, u)
-        k4 = plant.rhs(tj + h, xi + h * k3, u)
-        xi = xi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xi = rk4_step(plant.rhs, t + j * h, xi, u, h)      # every sample's sub-step at once
     return np.concatenate([out.reshape(n_s, N * n_fine), x[:, -1:]], axis=1)
 
 
