@@ -26,7 +26,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, SolverError
 from ..core.files import atomic_write
 
 __all__ = ["Record", "PRECISION", "ENTRIES", "report", "format_table", "markdown_table", "write_json",
@@ -85,6 +85,22 @@ class Record:
     rel_tol: float = 1e-9
 
 
+def _settled(result, what: str):
+    """``result`` if its search ended on its own criteria; a search stopped by a limit (wall clock,
+    LP count) would make the report depend on the machine's speed, so it raises instead."""
+    status = getattr(result, "status", None)                      # the continuous search's end
+    stopped = getattr(result, "stopped_by", None) or (status if status in _LIMIT_STATUSES else None)
+    if stopped is None and not getattr(result, "converged", True):  # the MILP bisection's
+        stopped = "time_budget"
+    if stopped is not None:
+        raise SolverError(f"{what}: the search stopped on a limit ({stopped}), not on its tolerance; "
+                          "the report would depend on this machine's speed")
+    return result
+
+
+_LIMIT_STATUSES = ("time_budget", "lp_budget")
+
+
 class _Context:
     """Shared, lazily computed designs and simulations (each computed once per report)."""
 
@@ -93,7 +109,7 @@ class _Context:
 
     def get(self, name: str, make: Callable[[], object]):
         if name not in self._cache:
-            self._cache[name] = make()
+            self._cache[name] = _settled(make(), name)
         return self._cache[name]
 
     # -- Part II
@@ -179,7 +195,7 @@ def _partII_times(c: _Context) -> list[Record]:
 
 def _continuous_rec(c: _Context) -> Record:
     from ..partII.lp.continuous import continuous_min_time
-    r = continuous_min_time(search=c.design("nominal"))
+    r = _settled(continuous_min_time(search=c.design("nominal")), "continuous minimum time")
     return _rec("partII.t_min_continuous_s", r.t_min, None, "s",
                 f"N = {r.N} samples of a free sample time T* = {r.T_star * 1e3:.5f} ms (the search's N T is "
                 f"{r.t_grid:.3f} s); it converges to about 0.72034 s as T -> 0 (notebook 10)", "10", "bisection",
@@ -252,7 +268,8 @@ def _partII_between(c: _Context) -> list[Record]:
     from ..partII import between_row, min_time
     from ..partII.lp.verify import STUDY_BETWEEN
     p, b = c.params, STUDY_BETWEEN
-    out = [_rec(f"partII.t_min_{name}_between{b}_s", min_time(p, braking=braking, between=b).t_min, None, "s",
+    out = [_rec(f"partII.t_min_{name}_between{b}_s", _settled(min_time(p, braking=braking, between=b), name).t_min,
+                None, "s",
                 f"minimum time with omega1 >= eps also at {b} points inside each sample ({name}): the same N "
                 "as with eq. (7) alone", "16", "exact") for name, braking in (("nominal", False), ("braking", True))]
     for between in (0, b):
@@ -273,7 +290,7 @@ def _partII_testbed(c: _Context) -> list[Record]:
     st = feedback_experiments(c.params, u_loop, T_loop, n_runs=25, seed=0).summary()
     t_an = analytic_min_time()[0]
     arcs = free_switching_min_time()
-    grid = {N: mip_min_time(N=N) for N in (20, 40, 100)}
+    grid = {N: _settled(mip_min_time(N=N), f"MILP bisection at N = {N}") for N in (20, 40, 100)}
     return [
         _rec("partII.mc25_final_error_spread_openloop_rad", st["open_spread"], None, "rad",
              "spread (max - min) of mass 1's final error over 25 seeded virtual runs, nominal LP exported to 5 ms "

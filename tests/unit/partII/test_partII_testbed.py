@@ -194,6 +194,26 @@ def test_mip_solution_is_real_and_not_below_the_bound():
     assert np.allclose(x, np.vstack([sol.q, sol.v]), atol=1e-6)
     assert sol.t_f >= t_star - 1e-6 and sol.t_f - t_star < 2 * sol.h
     assert mip_feasible(t_star - 0.01, 16) is None
+    assert sol.converged and sol.t_f - sol.t_lo <= 1e-3
+
+
+def test_mip_limits_are_deterministic_and_reported(monkeypatch):
+    """The MILP's verdict is bounded by a node count handed to HiGHS (the same on any machine);
+    a wall-clock budget that runs out is reported, not passed off as the converged time."""
+    import cvxpy as cp
+    seen = {}
+    solve = cp.Problem.solve
+
+    def spy(self, *a, **k):
+        seen.update(k)
+        return solve(self, *a, **k)
+    monkeypatch.setattr(cp.Problem, "solve", spy)
+    assert mip_feasible(2.3, 16, node_limit=50) is not None
+    assert seen["mip_max_nodes"] == 50
+    cut = mip_min_time(16, tol=1e-6, time_budget=1e-9)        # budget gone after the first (feasible) MILP
+    assert not cut.converged and cut.n_solves == 1 and cut.t_f - cut.t_lo > 1e-6
+    with pytest.raises(ParameterError, match="node_limit"):
+        mip_feasible(2.3, 16, node_limit=0)
 
 
 # -- checkers -------------------------------------------------------------------------------------

@@ -226,3 +226,19 @@ def test_keys_quoted_in_the_readme_exist(r):
         assert q in r, q
     for q in pattern:
         assert any(k.startswith(q[:-1]) for k in r), q
+
+
+def test_a_search_stopped_by_a_limit_is_refused_not_reported():
+    """On a slow or loaded machine a wall-clock budget can end a search early; its number would then
+    differ from another machine's, so the report refuses it (the kernel test compares reports)."""
+    from types import SimpleNamespace as NS
+
+    from workbook.core.errors import SolverError
+    from workbook.partII.lp.mip import mip_min_time
+    from workbook.teaching.reproduce import _settled
+    for done in (NS(stopped_by=None), NS(status="converged"), NS(converged=True)):
+        assert _settled(done, "x") is done
+    cut = mip_min_time(16, tol=1e-6, time_budget=1e-9)
+    for stopped in (NS(stopped_by="time_budget"), NS(status="time_budget"), NS(status="lp_budget"), cut):
+        with pytest.raises(SolverError, match="stopped on a limit"):
+            _settled(stopped, "search")

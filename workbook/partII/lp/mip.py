@@ -27,7 +27,11 @@ Hence the discretised optimum is never below the continuous one. A
 reversal can only happen at a sample (where ``v_k = 0``).
 
 **Minimum time.** Bisection on ``t_f`` with ``N`` fixed: one feasibility
-MILP (HiGHS through cvxpy, time-limited) per step.
+MILP (HiGHS through cvxpy) per step. Each MILP is limited by a node count
+(deterministic: the same verdict on every machine, however loaded) and by a
+wall-clock limit that only guards against a hang; the bisection stops when
+the bracket is shorter than ``tol`` or a wall-clock budget runs out, and it
+reports which (:attr:`MIPSolution.converged`).
 
 **Analytic solution** (:func:`analytic_min_time`): decelerate at full
 reverse input to rest, keep it to accelerate backwards, switch to full
@@ -232,6 +236,10 @@ class MIPSolution:
         MILPs solved.
     wall_time : float
         Total time (s).
+    converged : bool
+        The bracket ``t_f - t_lo`` reached the requested ``tol``; False if the
+        wall-clock budget stopped the bisection first (then ``t_f`` is only an
+        upper bound that depends on the machine's speed).
     """
 
     t_f: float
@@ -243,6 +251,7 @@ class MIPSolution:
     v: np.ndarray
     n_solves: int
     wall_time: float
+    converged: bool = True
 
     @property
     def h(self) -> float:
@@ -250,8 +259,14 @@ class MIPSolution:
         return self.t_f / self.N
 
 
+NODE_LIMIT = 10_000
+"""Branch-and-bound nodes per MILP (HiGHS ``mip_max_nodes``). The example's
+MILPs up to N = 100 are decided in at most 7 nodes; a node count, unlike a
+time limit, gives the same verdict on a slow or loaded machine."""
+
+
 def mip_feasible(t_f: float, N: int, prob: MIPProblem | None = None, M: float = 10.0,
-                 time_limit: float = 5.0):
+                 time_limit: float = 120.0, node_limit: int = NODE_LIMIT):
     """Feasibility MILP (M1)-(M2) at ``t_f`` with ``N`` steps.
 
     Parameters
@@ -264,7 +279,10 @@ def mip_feasible(t_f: float, N: int, prob: MIPProblem | None = None, M: float = 
     M : float
         Big-M velocity bound (m/s), above any velocity of interest.
     time_limit : float
-        HiGHS time limit (s).
+        HiGHS wall-clock limit (s): a guard against a hang, not a budget that
+        decides (see ``node_limit``).
+    node_limit : int
+        HiGHS branch-and-bound node limit (>= 1), default :data:`NODE_LIMIT`.
 
     Returns
     -------
@@ -274,7 +292,7 @@ def mip_feasible(t_f: float, N: int, prob: MIPProblem | None = None, M: float = 
     Raises
     ------
     SolverError
-        If the solver stops undecided (time limit, numerical trouble).
+        If the solver stops undecided (node or time limit, numerical trouble).
     """
     import cvxpy as cp
     p = MIPProblem() if prob is None else prob
@@ -288,18 +306,21 @@ def mip_feasible(t_f: float, N: int, prob: MIPProblem | None = None, M: float = 
     pr = cp.Problem(cp.Minimize(0), cons)            # feasibility: any admissible input
     try:
         silence_highs_banner()
-        pr.solve(solver=cp.HIGHS, time_limit=check_positive(time_limit, "time_limit"))
+        pr.solve(solver=cp.HIGHS, time_limit=check_positive(time_limit, "time_limit"),
+                 mip_max_nodes=check_int(node_limit, "node_limit", 1))
     except cp.error.SolverError as exc:
         raise SolverError(f"HiGHS failed on the MILP at t_f = {t_f} s: {exc}") from None
     if pr.status in ("infeasible", "infeasible_inaccurate"):
         return None
     if pr.status not in ("optimal", "optimal_inaccurate") or u.value is None:
-        raise SolverError(f"MILP at t_f = {t_f} s undecided: status {pr.status!r} (time limit {time_limit} s?)")
+        raise SolverError(f"MILP at t_f = {t_f} s undecided: status {pr.status!r} "
+                          f"(node limit {node_limit}, time limit {time_limit} s)")
     return u.value.copy(), np.round(b.value), q.value.copy(), v.value.copy()
 
 
 def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=None, tol: float = 1e-4,
-                 time_limit: float = 5.0, time_budget: float = 30.0) -> MIPSolution:
+                 time_limit: float = 120.0, time_budget: float = 300.0,
+                 node_limit: int = NODE_LIMIT) -> MIPSolution:
     """Minimum ``t_f`` with ``N`` steps: bisection on feasibility MILPs.
 
     Parameters
@@ -316,9 +337,12 @@ def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=None, to
     tol : float
         Stop when the bracket is shorter than ``tol`` (s).
     time_limit : float
-        Per MILP (s).
+        Wall-clock guard per MILP (s).
     time_budget : float
-        Whole search (s).
+        Whole search (s); if it runs out first, the result has
+        ``converged = False``.
+    node_limit : int
+        Branch-and-bound nodes per MILP (deterministic), default :data:`NODE_LIMIT`.
 
     Returns
     -------
@@ -338,7 +362,7 @@ def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=None, to
         lo, hi, n = t_star, t_star * (1 + 2 / N), 0
         best = None
         while best is None and n < 5:
-            best = mip_feasible(hi, N, prob, time_limit=time_limit)
+            best = mip_feasible(hi, N, prob, time_limit=time_limit, node_limit=node_limit)
             n += 1
             if best is None:
                 lo, hi = hi, hi + 2 * t_star / N
@@ -346,19 +370,19 @@ def mip_min_time(N: int = 40, prob: MIPProblem | None = None, t_bracket=None, to
         lo, hi = (check_positive(t, "t_bracket") for t in t_bracket)
         if hi <= lo:
             raise ParameterError(f"t_bracket must be (t_lo, t_hi) with t_lo < t_hi, got {t_bracket}")
-        best = mip_feasible(hi, N, prob, time_limit=time_limit)
+        best = mip_feasible(hi, N, prob, time_limit=time_limit, node_limit=node_limit)
         n = 1
     if best is None:
         raise ParameterError(f"t_hi = {hi} s is infeasible: widen t_bracket")
     while hi - lo > check_positive(tol, "tol") and time.perf_counter() - t0 < time_budget:
         mid = 0.5 * (lo + hi)
-        sol = mip_feasible(mid, N, prob, time_limit=time_limit)
+        sol = mip_feasible(mid, N, prob, time_limit=time_limit, node_limit=node_limit)
         n += 1
         if sol is None:
             lo = mid
         else:
             hi, best = mid, sol
-    return MIPSolution(hi, lo, N, *best, n_solves=n, wall_time=time.perf_counter() - t0)
+    return MIPSolution(hi, lo, N, *best, n_solves=n, wall_time=time.perf_counter() - t0, converged=hi - lo <= tol)
 
 
 @dataclass(frozen=True)
