@@ -8,7 +8,8 @@ layer          may import
 core           core
 partI          core, partI
 partII         core, partII
-viz            core, partI, partII, viz
+lab            core, partI, partII, lab
+viz            core, partI, partII, lab, viz
 teaching       everything
 =============  =========================================
 
@@ -27,9 +28,10 @@ import pytest
 
 PKG = Path(__file__).resolve().parents[2] / "workbook"
 ALLOWED = {"core": {"core"}, "partI": {"core", "partI"}, "partII": {"core", "partII"},
-           "viz": {"core", "partI", "partII", "viz"},
-           "teaching": {"core", "partI", "partII", "viz", "teaching"},
-           "": {"core", "partI", "partII", "viz", "teaching", ""}}
+           "lab": {"core", "partI", "partII", "lab"},
+           "viz": {"core", "partI", "partII", "lab", "viz"},
+           "teaching": {"core", "partI", "partII", "lab", "viz", "teaching"},
+           "": {"core", "partI", "partII", "lab", "viz", "teaching", ""}}
 #: (importing module, imported module): allowed upward edges, with the reason.
 EXCEPTIONS = {("workbook.core.result", "workbook.viz.figures.response"):
               "TimeResponse.plot hands off to the plot module (lazy import inside the method)"}
@@ -254,7 +256,7 @@ def test_every_module_is_documented_in_its_layer():
     import re
     readme = (PKG.parent / "README.md").read_text(encoding="utf-8")
     missing = []
-    for layer in ("core", "partI", "partII", "viz", "teaching"):
+    for layer in ("core", "partI", "partII", "lab", "viz", "teaching"):
         row = next(ln for ln in readme.splitlines() if ln.startswith(f"| `workbook.{layer}` |"))
         init = (PKG / layer / "__init__.py").read_text(encoding="utf-8")
         for p in sorted((PKG / layer).glob("*.py")):
@@ -262,7 +264,7 @@ def test_every_module_is_documented_in_its_layer():
                 continue
             if f"`{p.stem}`" not in row:
                 missing.append(f"README row {layer}: {p.stem}")
-            if layer in ("partI", "partII", "viz") and not re.search(rf"workbook\.{layer}\.{p.stem}`", init):
+            if layer in ("partI", "partII", "lab", "viz") and not re.search(rf"workbook\.{layer}\.{p.stem}`", init):
                 missing.append(f"workbook/{layer}/__init__.py docstring: {p.stem}")
         for sub in sorted(d for d in (PKG / layer).iterdir() if (d / "__init__.py").is_file()):
             if f"`{sub.name}`" not in row:

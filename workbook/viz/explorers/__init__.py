@@ -6,4 +6,5 @@
 - :mod:`~workbook.viz.explorers.explorer_free_motion`  the free-motion explorer (notebook 01, Fig. 1)
 - :mod:`~workbook.viz.explorers.explorer_partI`   the Part I explorer
 - :mod:`~workbook.viz.explorers.explorer_partII`  the Part II explorer
+- :mod:`~workbook.viz.explorers.lab_monitor`      the live view of a bench run (progress, status, plots)
 """

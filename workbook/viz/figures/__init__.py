@@ -13,4 +13,5 @@
 - :mod:`~workbook.viz.figures.figs_partII`         the registered figures of Part II
 - :mod:`~workbook.viz.figures.figs_testbed`        the figures of the 25 virtual experiments
 - :mod:`~workbook.viz.figures.figs_creep_margin`   the figures of notebook 16: braking and the creep margin
+- :mod:`~workbook.viz.figures.figs_lab`            the figures of a bench run (notebook 17): run against simulation, timing
 """

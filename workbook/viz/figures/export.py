@@ -20,11 +20,11 @@ import matplotlib
 from ...core.errors import ParameterError
 from ...core.files import atomic_path
 from ...core.validate import check_names
-from . import figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_studies, figs_partII, figs_testbed  # they register figures
+from . import figs_creep_margin, figs_lab, figs_linear_axis, figs_partI, figs_partI_studies, figs_partII, figs_testbed  # they register figures
 from .registry import REGISTRY
 from .style import STYLES, use_style
 
-del figs_creep_margin, figs_linear_axis, figs_partI, figs_partI_studies, figs_partII, figs_testbed  # (only the registrations are needed; keeps pyflakes quiet)
+del figs_creep_margin, figs_lab, figs_linear_axis, figs_partI, figs_partI_studies, figs_partII, figs_testbed  # (only the registrations are needed; keeps pyflakes quiet)
 
 __all__ = ["FORMATS", "FIGURE_NOTEBOOKS", "THUMBNAILS", "registry", "check_export", "drawn", "export",
            "export_notebook", "export_thumbnails", "figure_table"]
