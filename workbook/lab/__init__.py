@@ -7,6 +7,7 @@ Modules, one concept each:
 - :mod:`~workbook.lab.protocol`      the line protocol (the one specification), frames and CRC-8
 - :mod:`~workbook.lab.serial_device` a board speaking the protocol over a serial port (pyserial)
 - :mod:`~workbook.lab.emulator`      the protocol served on a pseudo-terminal by a virtual bench
+- :mod:`~workbook.lab.benches`       one setting picks the bench: virtual, emulator, or a board's port
 - :mod:`~workbook.lab.controllers`   the loop's controllers: LP profile playback, impulse law, pulse feedback, PD
 - :mod:`~workbook.lab.runner`        ``run(device, controller, dt, duration)``: timing, stops, the log
 - :mod:`~workbook.lab.export_c`      controllers exported to C (``python -m workbook export-c``)

@@ -102,7 +102,7 @@ class LabRun:
     truth : ndarray or None
         The simulated state at each sample (virtual devices).
     stop_reason : str
-        One of :data:`STOP_REASONS`.
+        One of :data:`STOP_REASONS` (another is refused).
     message : str
         Detail of the stop (the device error, the limit that was hit).
     """
@@ -124,6 +124,10 @@ class LabRun:
     message: str = ""
     meta: dict = field(default_factory=dict)
     """Anything the caller adds to the log's header (the controller, the profile's source)."""
+
+    def __post_init__(self):
+        if self.stop_reason not in STOP_REASONS:
+            raise ParameterError(f"stop_reason must be one of {STOP_REASONS}, got {self.stop_reason!r}")
 
     @property
     def n(self) -> int:
@@ -222,6 +226,33 @@ def run(device: Device, controller, dt: float, duration: float, *, position_limi
     ParameterError, ParameterTypeError
         For bad arguments (before the device is started).
     """
+    n, limits, budget = _check_run(device, controller, dt, duration, position_limits, budget, log_path)
+    if hasattr(controller, "reset"):
+        controller.reset()
+    rec = _Recorder(device, float(dt), n)
+    reason, message = "duration", ""
+    try:
+        device.start(float(dt), **(start_kwargs or {}))
+        reason, message = _loop(device, controller, rec, n, limits, budget, timeout, monitor, monitor_every)
+    except KeyboardInterrupt:
+        reason, message = "interrupted", "Ctrl-C: the output was set to zero"
+    except DeviceError as exc:
+        reason, message = "device", str(exc)
+    finally:
+        try:
+            device.stop()
+        except DeviceError as exc:             # the port may be gone: the run's record still counts
+            message = (message + "; " if message else "") + f"stop failed: {exc}"
+    out = rec.result(reason, message)
+    if monitor is not None:
+        monitor(out, 1.0)
+    if log_path is not None:
+        out.save(log_path)
+    return out
+
+
+def _check_run(device, controller, dt, duration, position_limits, budget, log_path):
+    """The arguments of :func:`run` checked before the device starts: ``(n, limits, budget)``."""
     if not isinstance(device, Device):
         raise ParameterTypeError(f"device must be a workbook.lab Device, got {type(device).__name__}")
     if not callable(controller):
@@ -238,48 +269,30 @@ def run(device: Device, controller, dt: float, duration: float, *, position_limi
         budget = check_positive(budget, "budget")
     if log_path is not None:
         check_output_path(log_path, "log_path")
-    if hasattr(controller, "reset"):
-        controller.reset()
-    rec = _Recorder(device, dt, n)
-    reason, message = "duration", ""
+    return n, limits, budget
+
+
+def _loop(device, controller, rec, n, limits, budget, timeout, monitor, monitor_every) -> tuple[str, str]:
+    """The samples of a run until one of its ends: ``(stop_reason, message)``."""
     t0 = time.perf_counter()
     next_monitor = t0
-    try:
-        device.start(dt, **(start_kwargs or {}))
-        for _ in range(n):
-            s = device.read(timeout)
-            t_read = time.perf_counter()
-            stop = _checks(s, limits)
-            u = 0.0 if stop else controller(s.t, s.positions)
-            device.write(u)
-            rec.add(s, u, t_read - t0, time.perf_counter() - t0)
-            if stop:
-                reason, message = stop
-                break
-            if getattr(controller, "done", False):
-                reason = "done"
-                break
-            if budget is not None and t_read - t0 > budget:
-                reason, message = "budget", f"the wall-clock budget of {budget} s was used"
-                break
-            if monitor is not None and t_read >= next_monitor:
-                monitor(rec.result(reason, message), rec.i / n)
-                next_monitor = time.perf_counter() + monitor_every
-    except KeyboardInterrupt:
-        reason, message = "interrupted", "Ctrl-C: the output was set to zero"
-    except DeviceError as exc:
-        reason, message = "device", str(exc)
-    finally:
-        try:
-            device.stop()
-        except DeviceError as exc:             # the port may be gone: the run's record still counts
-            message = (message + "; " if message else "") + f"stop failed: {exc}"
-    out = rec.result(reason, message)
-    if monitor is not None:
-        monitor(out, 1.0)
-    if log_path is not None:
-        out.save(log_path)
-    return out
+    for _ in range(n):
+        s = device.read(timeout)
+        t_read = time.perf_counter()
+        stop = _checks(s, limits)
+        u = 0.0 if stop else controller(s.t, s.positions)
+        device.write(u)
+        rec.add(s, u, t_read - t0, time.perf_counter() - t0)
+        if stop:
+            return stop
+        if getattr(controller, "done", False):
+            return "done", ""
+        if budget is not None and t_read - t0 > budget:
+            return "budget", f"the wall-clock budget of {budget} s was used"
+        if monitor is not None and t_read >= next_monitor:
+            monitor(rec.result("duration", ""), rec.i / n)
+            next_monitor = time.perf_counter() + monitor_every
+    return "duration", ""
 
 
 class _Recorder:

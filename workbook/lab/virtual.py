@@ -73,7 +73,6 @@ class VirtualDevice(Device):
         self._x = self.x0.copy()
         self._k = -1
         self._u = self._u_next = 0.0             # output over the current sample; the next one's (if late)
-        self._written_at = None
         self._late = False
         self._t0 = time.perf_counter()
 

@@ -239,6 +239,12 @@ def _cmd_lp(args) -> int:
     return 0
 
 
+def _cmd_emulate(args) -> int:
+    from ..lab.emulator import serve
+    serve(args.bench, realtime=not args.lockstep, watchdog_ms=args.watchdog_ms)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command.
 
@@ -284,6 +290,13 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--verbose", action="store_true", help="print every LP solve on stderr")
     lp.add_argument("--out", required=True, help="output CSV file, or - for stdout")
     lp.set_defaults(func=_cmd_lp)
+    em = sub.add_parser("emulate", help="serve a virtual bench over the serial protocol on a pseudo-terminal "
+                                        "(Linux, macOS) until Ctrl-C")
+    em.add_argument("--bench", choices=("two-mass", "linear-axis"), default="two-mass", help="which virtual bench")
+    em.add_argument("--lockstep", action="store_true",
+                    help="take sample k+1 only after the host's output for sample k (default: real time)")
+    em.add_argument("--watchdog-ms", type=_positive_int, default=50, help="watchdog time in ms (default 50)")
+    em.set_defaults(func=_cmd_emulate)
     b = sub.add_parser("book", help="execute every notebook and build a static HTML site")
     b.add_argument("--out", required=True, help="output folder")
     b.add_argument("--only", default="", help="comma-separated notebook prefixes (default: all)")

@@ -255,7 +255,7 @@ def test_emulator_answers_every_command(emulator):
         assert raw.frame() == ("X", "4")
         raw.send(proto.stop_frame())
         assert raw.frame() == ("X", "4")                         # twice is fine
-        assert emu.bad_lines == 2
+        assert emu.bad_lines == 2 and emu.tx_dropped == 0           # the host took every frame
     finally:
         raw.port.close()
 

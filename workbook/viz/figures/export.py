@@ -43,7 +43,7 @@ FIGURE_NOTEBOOKS = {
     "partII_fig02a": "10", "partII_miss_vs_tf": "10", "partII_verification": "10", "partII_verification_5ms": "10",
     "partII_fig02b": "11", "partII_stiffness_sweep": "11", "partII_tableI_sweep": "11",
     "partII_fig03": "14", "partII_fig04": "14", "partII_fig05": "14", "partII_fig06": "14",
-    "partII_fig07_08": "14", "partII_braking": "16", "partII_creep_tradeoff": "16",
+    "partII_fig07_08": "14", "partII_braking": "16", "partII_creep_tradeoff": "16", "lab_lp_playback": "17",
 }
 
 #: Folder of the README's thumbnails, relative to the repository root.

@@ -102,8 +102,8 @@ def _virtual_lp_run():
     return lab, (ts, sim.evaluate(ts)[:2], np.r_[r.u, np.zeros(lab.n - len(r.u))])
 
 
-@register("lab_lp_playback", "the 5 ms LP profile played on the virtual bench through the loop runner, "
-          "against the exact simulation of the same profile")
+@register("lab_lp_playback", "Our addition: the 5 ms LP profile played through the loop runner, against the exact "
+          "simulation of the same profile (virtual two-mass bench, no hardware)")
 def fig_lab_lp_playback():
     """The registered figure: the LP playback on the virtual two-mass bench."""
     lab, ref = _virtual_lp_run()
