@@ -48,6 +48,7 @@ EXPECTED_IMAGES = {
     "14_virtual_experiments": 7,
     "15_feedback_and_mip": 4,
     "16_creep_margin_and_braking": 4,
+    "17_lab_bench": 4,                      # LP playback, impulse law, timing histogram, live view image
 }
 
 #: Number of 3-D clips (meshcat iframes) each notebook shows.

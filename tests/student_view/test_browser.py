@@ -553,6 +553,16 @@ def _explorer_reacts_13(page, shots):
     _keyboard_only(page, explorer, ".workbook-explorer-partII", "robust")
 
 
+def _screenshot_notebook(page, path: Path) -> None:
+    """The whole notebook as a person scrolls through it: ``<stem>-1.png``, ``<stem>-2.png``, ..."""
+    scroller = f"{_PANEL}.node.querySelector('.jp-WindowedPanel-outer')"
+    total, view = page.evaluate(f"() => [{scroller}.scrollHeight, {scroller}.clientHeight]")
+    for i, top in enumerate(range(0, int(total), max(1, int(view) - 80))):
+        page.evaluate(f"() => {{ {scroller}.scrollTop = {top}; }}")
+        page.wait_for_timeout(300)
+        page.screenshot(path=str(path.with_name(f"{path.stem}-{i + 1}.png")), timeout=60_000)
+
+
 _REACTS = {"12_explorer_partI": _explorer_reacts_12, "13_explorer_partII": _explorer_reacts_13}
 _DURATIONS: dict[str, list] = {}   # clip durations seen per notebook (static run of 12, then live)
 
@@ -586,6 +596,8 @@ def test_notebook_runs_in_jupyterlab(page, path):
         _assert_readouts_fit(page)
         shown = _check_clips(page, name, EXPECTED_CLIPS.get(name, 0))
         _DURATIONS[name] = [s["duration"] for s in shown]
+        if _screenshot_dir() is not None:             # the whole notebook as shown, for a person to look at
+            _screenshot_notebook(page, _screenshot_dir() / f"{name}.png")
         if name in _REACTS:
             _REACTS[name](page, _screenshot_dir())
     finally:

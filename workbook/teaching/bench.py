@@ -337,12 +337,70 @@ def _peer_rows(repeat: int):
 
 
 #: Sections in print order; later parts append theirs.
+def _emulator_process(bench: str):
+    """``python -m workbook emulate`` in its own process: ``(process, port)``."""
+    import subprocess
+    import sys
+    proc = subprocess.Popen([sys.executable, "-m", "workbook", "emulate", "--bench", bench], stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL, text=True)
+    line = proc.stdout.readline()
+    port = line.split(" on ", 1)[1].split(" ", 1)[0] if " on " in line else None
+    if port is None:
+        proc.kill()
+        raise RuntimeError(f"the emulator did not start: {line!r}")
+    return proc, port
+
+
+def _lab_rows(repeat: int):
+    """The real-time loop: period jitter and overruns at 200 Hz and 1 kHz (2 s each), virtual and over a pty."""
+    import os
+    import signal
+    from ..lab.benches import open_bench, timing_run
+    from ..lab.serial_device import SerialDevice
+    rows = []
+
+    def row(what, lab, dt):
+        st = lab.timing()
+        rows.append((f"Lab loop {1 / dt:.0f} Hz, {what}: period std", st.period_std, None,
+                     f"worst deviation {st.period_jitter * 1e6:.0f} us, latency p99 {st.latency_p99 * 1e6:.0f} us, "
+                     f"overruns {st.overruns} of {lab.n}, lost {st.lost}, stopped by {lab.stop_reason}"))
+    for dt in (0.005, 0.001):
+        with open_bench("two-mass", "virtual", realtime=True) as dev:
+            row("virtual two-mass bench", timing_run(dev, dt), dt)
+    if hasattr(os, "openpty"):
+        proc, port = _emulator_process("two-mass")
+        try:
+            info = open_bench("two-mass").info
+            for dt in (0.005, 0.001):
+                with SerialDevice(port, info) as dev:
+                    row("serial, emulator process", timing_run(dev, dt), dt)
+        finally:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=10)
+    from ..lab.export_c import find_compiler, time_per_call
+    if find_compiler() is None:
+        rows.append(("C export: per call", float("nan"), None, "no C compiler on this machine"))
+        return rows
+    names = {"profile": "LP profile (u and duty)", "impulse": "sampled impulse law", "pulse": "pulse correction"}
+    for what, name in names.items():
+        rows.append((f"C export: {name}, per call", time_per_call(what) * 1e-9, None,
+                     "mean over the recorded closed-loop inputs, system C compiler, -O2"))
+    return rows
+
+
 SECTIONS: list[Callable[[int], list]] = [_reference_rows, _partI_rows, _explorer_rows, _explorer_partII_rows,
                                          _partII_rows, _sample_time_rows,
-                                         _stickslip_rows]
+                                         _stickslip_rows, _lab_rows]
 
 
-def run(quick: bool = False, peers: bool = False) -> list:
+def _shown(sec: float) -> str:
+    """A time in ms, or in us or ns when it is below a tenth of a millisecond (the C rows, the jitter)."""
+    if sec >= 1e-4:
+        return f"{sec * 1e3:8.1f} ms"
+    return f"{sec * 1e6:8.1f} us" if sec >= 1e-7 else f"{sec * 1e9:8.1f} ns"
+
+
+def run(quick: bool = False, peers: bool = False, lab: bool = False) -> list:
     """Run every section, print the table and return the rows.
 
     Parameters
@@ -351,6 +409,8 @@ def run(quick: bool = False, peers: bool = False) -> list:
         One repetition per row instead of five.
     peers : bool
         Only the comparison with what a user would write instead (:func:`_peer_rows`).
+    lab : bool
+        Only the bench: the real-time loop's timing and the exported C (:func:`_lab_rows`).
 
     Returns
     -------
@@ -360,11 +420,11 @@ def run(quick: bool = False, peers: bool = False) -> list:
     repeat = 1 if quick else 5
     rows = []
     print(f"{'benchmark':64s} {'time':>10s} {'goal':>9s}  note")
-    for section in ([_peer_rows] if peers else SECTIONS):
+    for section in ([_peer_rows] if peers else [_lab_rows] if lab else SECTIONS):
         for name, sec, goal, note in section(repeat):
             rows.append((name, sec, goal, note))
             goal_s = "-" if goal is None else f"<= {goal * 1e3:.0f} ms" if goal < 1 else f"<= {goal:g} s"
             ok = "" if goal is None else ("  ok" if sec <= goal else "  MISSED")
-            shown = "       - ms" if sec != sec else f"{sec * 1e3:8.1f} ms"           # nan: nothing timed
+            shown = "       - ms" if sec != sec else _shown(sec)                       # nan: nothing timed
             print(f"{name:64s} {shown} {goal_s:>9s}  {note}{ok}", flush=True)
     return rows

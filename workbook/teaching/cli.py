@@ -135,7 +135,7 @@ def _cmd_bench(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
     from .bench import run
-    run(quick=args.quick, peers=args.peers)
+    run(quick=args.quick, peers=args.peers, lab=args.lab)
     return 0
 
 
@@ -245,6 +245,11 @@ def _cmd_emulate(args) -> int:
     return 0
 
 
+def _cmd_export_c(args) -> int:
+    from ..lab.export_c import main as export_main
+    return export_main(args.rest)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command.
 
@@ -297,6 +302,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="take sample k+1 only after the host's output for sample k (default: real time)")
     em.add_argument("--watchdog-ms", type=_positive_int, default=50, help="watchdog time in ms (default 50)")
     em.set_defaults(func=_cmd_emulate)
+    ec = sub.add_parser("export-c", add_help=False,
+                        help="write the LP profile, the impulse law and the pulse correction as C (--help for options)")
+    ec.set_defaults(func=_cmd_export_c)         # its own options: workbook.lab.export_c parses them
     b = sub.add_parser("book", help="execute every notebook and build a static HTML site")
     b.add_argument("--out", required=True, help="output folder")
     b.add_argument("--only", default="", help="comma-separated notebook prefixes (default: all)")
@@ -317,6 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--quick", action="store_true", help="fewer repetitions")
     be.add_argument("--peers", action="store_true",
                     help="only the comparison with what a user would write instead (solve_ivp, linprog, cold processes)")
+    be.add_argument("--lab", action="store_true",
+                    help="only the bench: real-time loop timing at 200 Hz and 1 kHz, the exported C per call")
     be.set_defaults(func=_cmd_bench)
     c = sub.add_parser("course", help="the nbgrader course kit: --build writes course/source/<assignment>/")
     c.add_argument("--build", action="store_true", help="write the nbgrader source notebooks")
@@ -353,7 +363,11 @@ def main(argv=None) -> int:
         From argparse: code 2 for bad arguments, 0 after ``--help``.
     """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, rest = parser.parse_known_args(argv)
+    if getattr(args, "command", None) == "export-c":
+        args.rest = rest
+    elif rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
     if not getattr(args, "func", None):
         parser.print_help()
         return 0

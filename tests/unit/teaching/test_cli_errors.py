@@ -10,7 +10,7 @@ import pytest
 
 from workbook.teaching.cli import build_parser, main
 
-COMMANDS = ("figures", "animations", "lp", "book", "reproduce", "course", "bench", "hosting")
+COMMANDS = ("figures", "animations", "lp", "emulate", "export-c", "book", "reproduce", "course", "bench", "hosting")
 
 
 def test_help_lists_every_subcommand_with_one_line():
@@ -33,6 +33,9 @@ def test_help_lists_every_subcommand_with_one_line():
     (["lp", "--out", "{tmp}/no/such/folder/x.csv"], "does not exist"),
     (["lp", "--params", "{tmp}/none.json", "--out", "{tmp}/x.csv"], "not found"),
     (["figures", "--out", "{tmp}", "--only", "nope"], "figure keys must be one of"),
+    (["export-c", "--out", "{file}"], "is an existing file"),
+    (["export-c", "--out", "{tmp}", "--T", "-1"], "--T must be > 0"),
+    (["export-c", "--out", "{tmp}", "--what", "impulse", "--T", "0.005"], "apply to the profile"),
 ])
 def test_errors_are_one_line_and_exit_1(tmp_path, capsys, argv, needle):
     f = tmp_path / "afile"

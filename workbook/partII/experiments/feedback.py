@@ -216,7 +216,8 @@ class PulseLoop:
         """At a stop of mass 1: done, wait (not settled, or not a turning point of mass 2), or pulse."""
         e, p, fb = self.x_f - th1, self.params, self.fb
         limit = p.fs / fb.settle / p.k             # stuck-oscillation amplitude that cannot drag mass 1
-        settled = (math.hypot(th2 - th1, v2 * math.sqrt(p.J2 / p.k)) <= limit
+        a, b = th2 - th1, v2 * math.sqrt(p.J2 / p.k)  # stuck oscillation of mass 2: offset, velocity / w2
+        settled = (math.sqrt(a * a + b * b) <= limit
                    or self._still > self.period)     # predicted, or seen over a whole period
         if abs(e) <= fb.band and settled:
             self.status = "in band"

@@ -21,13 +21,16 @@ from __future__ import annotations
 
 import math
 
-
 from ...core.errors import ParameterError
 from ...core.roots import bracketed_root
 from ...core.validate import check_positive
 from ..params import TwoMassParameters
 
-__all__ = ["pulse_displacement", "pulse_stop", "plan_pulse", "resolution"]
+__all__ = ["AMPLITUDE_MAXITER", "pulse_displacement", "pulse_stop", "plan_pulse", "resolution"]
+
+#: Halvings allowed to the bisection of the amplitude in :func:`plan_pulse`: to ``1e-12 Umax`` it needs
+#: 40 from a bracket ``[u_break, Umax]`` of width ``Umax``, 60 from one up to ``1e6 Umax`` wide.
+AMPLITUDE_MAXITER = 60
 
 
 def pulse_displacement(U: float, width: float, J1: float, fc: float, tau: float = 0.0) -> float:
@@ -97,7 +100,8 @@ def pulse_stop(U: float, width: float, params: TwoMassParameters, tau: float = 0
     if w * width >= math.pi:
         return 2 * e1
     xp, vp = e1 * (1 - math.cos(w * width)), e1 * w * math.sin(w * width)
-    return e2 + math.hypot(xp - e2, vp / w)
+    a, b = xp - e2, vp / w
+    return e2 + math.sqrt(a * a + b * b)       # |(a, b)|: moderate values, no overflow
 
 
 def plan_pulse(distance: float, tau: float, params: TwoMassParameters, T: float,
@@ -106,7 +110,10 @@ def plan_pulse(distance: float, tau: float, params: TwoMassParameters, T: float,
 
     The width is the shortest whole number of samples that reaches
     ``distance`` at ``Umax``; the amplitude is then lowered to reach it
-    exactly (but not below ``u_break``).
+    exactly (but not below ``u_break``): the root of ``reach(U) = distance``
+    by the bisection of :func:`~workbook.core.roots.bracketed_root` to
+    ``1e-12 Umax``, the upper end of its last bracket (so the pulse reaches at
+    least ``distance``).
 
     Parameters
     ----------
@@ -151,7 +158,8 @@ def plan_pulse(distance: float, tau: float, params: TwoMassParameters, T: float,
     if reach(ub, n) >= d or reach(p.Umax, n) <= d:
         U = ub if reach(ub, n) >= d else p.Umax
     else:
-        U = bracketed_root(lambda v: reach(v, n) - d, ub, p.Umax, xtol=1e-12 * p.Umax,
+        U = bracketed_root(lambda v: reach(v, n) - d, ub, p.Umax, xtol=1e-12 * p.Umax, maxiter=AMPLITUDE_MAXITER,
+                           method="bisection",
                            what=f"pulse amplitude for distance = {d:g} rad in {n} samples of T = {T:g} s "
                                 f"(tau = {tau:g} N m, sizing {sizing!r})")
     return n, U, reach(U, n)
