@@ -224,3 +224,36 @@ def test_realtime_virtual_bench_paces_by_the_clock(two_mass):
     wall = time.perf_counter() - t0
     assert lab.n == 50 and wall >= 49 * 0.005
     assert lab.t_read[-1] - lab.t_read[0] >= 49 * 0.005 * (1 - 1e-6)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not hasattr(__import__("signal"), "SIGINT") or __import__("os").name != "posix",
+                    reason="a real Ctrl-C (SIGINT) is sent on POSIX only")
+def test_ctrl_c_stops_a_real_time_run_with_zero_output_and_a_complete_log(tmp_path):
+    """The user's Ctrl-C (SIGINT to the process), mid-run: the run ends "interrupted", the device's
+    output is zero and the log is complete (every recorded sample, no temporary file left)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    log = tmp_path / "run.csv"
+    code = ("import sys\n"
+            "from workbook.lab import run, two_mass_bench, PDPosition\n"
+            "dev = two_mass_bench(realtime=True)\n"
+            "print('go', flush=True)\n"
+            f"r = run(dev, PDPosition(1.0, 0.0, 0.5, dev.info.u_max, 0.005), 0.005, 30.0, log_path={str(log)!r})\n"
+            "print(r.stop_reason, r.n, r.u[-1], dev._u, flush=True)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "go"
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    reason, n, _, held = out.split()
+    assert proc.returncode == 0, err
+    assert reason == "interrupted" and float(held) == 0.0                    # the device's output: zero
+    rows = log.read_text().splitlines()
+    assert len(rows) == 2 + int(n) and int(n) >= 10                          # metadata, header, every sample
+    assert [p.name for p in tmp_path.iterdir()] == ["run.csv"]
