@@ -283,11 +283,66 @@ def _stickslip_rows(repeat: int):
     return rows
 
 
+def _interleaved_best(funcs: dict, repeat: int) -> dict:
+    """Best wall-clock time of each function, called in turn ``repeat`` times (both sides see the same load).
+
+    Parameters
+    ----------
+    funcs : dict of str to callable
+        Called without arguments.
+    repeat : int
+        Rounds.
+
+    Returns
+    -------
+    dict of str to float
+        The shortest time (s) per key.
+    """
+    best = {k: float("inf") for k in funcs}
+    for _ in range(repeat):
+        for name, func in funcs.items():
+            t0 = time.perf_counter()
+            func()
+            best[name] = min(best[name], time.perf_counter() - t0)
+    return best
+
+
+def _partI_peer_rows(repeat: int):
+    """Part I exact hybrid simulation (Fig. 6) vs ``solve_ivp`` with impulse events, interleaved, best of ``repeat``.
+
+    The peer (:func:`~workbook.teaching.peers.partI_hybrid_peer`) at
+    ``rtol = 1e-10``, ``atol = 1e-12``: DOP853 per alpha, and RK45
+    (``solve_ivp``'s default method) for the first alpha; the note gives the
+    largest differences of the impulse times and of the final state.
+    """
+    from ..partI import numerical_example, simulate_ideal
+    from .peers import partI_hybrid_peer
+    ex = numerical_example()
+    rows = []
+    for alpha, method in [(a, "DOP853") for a in ex.alphas] + [(ex.alphas[0], "RK45")]:
+        law = ex.law(alpha, "ideal")
+        best = _interleaved_best({"ours": lambda: simulate_ideal(ex.plant, law, ex.x0, ex.t_final),
+                                  "peer": lambda: partI_hybrid_peer(ex, alpha, method=method)}, max(3, repeat))
+        exact, peer = simulate_ideal(ex.plant, law, ex.x0, ex.t_final), partI_hybrid_peer(ex, alpha, method=method)
+        times = np.array([e.t for e in exact.events])
+        dt = np.abs(peer.t - times).max() if len(peer.t) == len(times) else float("inf")
+        dx = np.abs(peer.final_state - exact.evaluate(ex.t_final)).max()
+        which = "" if method == "DOP853" else f" ({method})"
+        rows.append((f"Peers: Part I exact hybrid simulation, Fig. 6, alpha={alpha}{which}", best["ours"], None,
+                     f"solve_ivp {method} with events (rtol 1e-10, atol 1e-12; {peer.n_solves} calls) "
+                     f"{best['peer'] * 1e3:.0f} ms: {best['peer'] / best['ours']:.0f}x faster; "
+                     f"{len(peer.t)}/{len(times)} impulses, times within {dt:.1e} s, final states within {dx:.1e}"))
+    return rows
+
+
 def _peer_rows(repeat: int):
     """The workbook next to what a user would write instead (:mod:`workbook.teaching.peers`), in one run.
 
-    Exact stick-slip simulation vs ``solve_ivp`` (DOP853, restarted at every
-    hold and mode change) on the same profiles, final states compared; the
+    Part I's exact hybrid simulation of the impulse law vs ``solve_ivp`` with
+    terminal events, restarted at every impulse and step of ``D(t)``
+    (:func:`_partI_peer_rows`, impulses and final states compared); exact
+    stick-slip simulation vs ``solve_ivp`` (DOP853, restarted at every hold
+    and mode change) on the same profiles, final states compared; the
     warm minimum-time search vs ``linprog`` (HiGHS interior point) with plain
     bisection, minimum ``N`` compared; and whole processes, cold:
     ``python -m workbook lp`` vs the ``linprog`` script (interleaved, best of
@@ -301,7 +356,7 @@ def _peer_rows(repeat: int):
     from .peers import linprog_min_time, stickslip_solve_ivp
     p = load_two_mass()
     nominal = min_time(p)
-    rows = []
+    rows = _partI_peer_rows(repeat)
     for label, u, T, plant in (("1 ms profile, nominal plant", nominal.u, 1e-3, p.plant()),
                                ("5 ms export, +2 % k", decimate(nominal.u, 5), 5e-3, p.plant(k=1.02 * p.k))):
         t_f = len(u) * T + 0.5

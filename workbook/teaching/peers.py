@@ -9,6 +9,12 @@ workbook's own methods next to it in one run:
   interval and at every mode change (events: ``omega1 = 0`` while slipping,
   ``|net torque| = fs`` while stuck), against the exact event-driven
   simulator :func:`~workbook.partII.simulate_stickslip`.
+* :func:`partI_hybrid_peer`: the impulse law (3) of Part I on the damped
+  mass of eqs. (1)-(2) with :func:`scipy.integrate.solve_ivp` (DOP853),
+  terminal events at ``x = 0`` (control (i)) and at the stop ``|v| = v_stop``
+  (control (ii)), restarted after every impulse and at every step of
+  ``D(t)``, against the exact hybrid simulator
+  :func:`~workbook.partI.simulate_ideal` (closed-form free motion).
 * :data:`LINPROG_SCRIPT`, :func:`linprog_min_time`: the minimum-time LP
   (eqs. (3)-(8), the paper's equality form with the states as variables)
   solved with :func:`scipy.optimize.linprog` (HiGHS interior point) and plain
@@ -18,17 +24,19 @@ workbook's own methods next to it in one run:
 
 The peers are checked against the workbook's results in
 ``tests/unit/teaching/test_peers.py`` (the same final state, the same
-minimum ``N``): a ratio of times is only worth printing when both sides
+impulses, the same minimum ``N``): a ratio of times is only worth printing when both sides
 compute the same thing.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..core.errors import ParameterError
-from ..core.validate import check_finite_array, check_int, check_positive
+from ..core.validate import check_choice, check_finite_array, check_int, check_positive
 
-__all__ = ["stickslip_solve_ivp", "LINPROG_SCRIPT", "linprog_min_time"]
+__all__ = ["stickslip_solve_ivp", "HybridPeerResult", "partI_hybrid_peer", "LINPROG_SCRIPT", "linprog_min_time"]
 
 
 def _mode_rhs(plant, uk: float, mode: int):
@@ -136,6 +144,159 @@ def _breakaway_event(plant, uk: float):
         return abs(_net_torque(plant, x, uk)) - fs
     event.terminal, event.direction = True, 1
     return event
+
+
+@dataclass(frozen=True)
+class HybridPeerResult:
+    """What :func:`partI_hybrid_peer` found: the impulses and the final state.
+
+    Attributes
+    ----------
+    t : ndarray
+        Impulse times (s), increasing.
+    control : tuple of str
+        ``"i"`` (at ``x = 0``) or ``"ii"`` (at a stop) per impulse.
+    weight : ndarray
+        Velocity change of each impulse (m/s).
+    final_state : ndarray, shape (2,)
+        ``[x (m), v (m/s)]`` at ``t_final``.
+    termination : str
+        ``"t_final"``, ``"settled"``, ``"stalled"`` or ``"max_impulses"``
+        (the words of :data:`workbook.partI.TERMINATIONS`).
+    n_solves : int
+        Number of ``solve_ivp`` calls (one per piece between impulses and steps of ``D``).
+    """
+
+    t: np.ndarray
+    control: tuple
+    weight: np.ndarray
+    final_state: np.ndarray
+    termination: str
+    n_solves: int
+
+
+def _crossing_event(x: float, v: float):
+    """``x = 0`` reached from the half-plane the state is in (terminal; not the zero it may start on)."""
+    side = x if x != 0.0 else v          # on x = 0 the velocity says which half-plane it enters
+
+    def event(_t, y):
+        return y[0]
+    event.terminal, event.direction = True, (1.0 if side < 0 else -1.0)
+    return event
+
+
+def _slowdown_event(v_stop: float):
+    """``|v| = v_stop`` reached from above: the stop detector of control (ii) (terminal)."""
+    def event(_t, y):
+        return abs(y[1]) - v_stop
+    event.terminal, event.direction = True, -1.0
+    return event
+
+
+def _first_event(sol):
+    """The terminal event that ended a ``solve_ivp`` run: ``(index, t, x, v)``."""
+    hit = [k for k in range(len(sol.t_events)) if len(sol.t_events[k])]
+    k = min(hit, key=lambda k: sol.t_events[k][0])
+    y = sol.y_events[k][0]
+    return k, float(sol.t_events[k][0]), float(y[0]), float(y[1])
+
+
+def _control_i(law, t: float, v: float, impulses: list) -> float:
+    """Control (i) at ``x = 0``: ``v+ = (1 - 2 alpha) v-``, or nothing inside the velocity dead band."""
+    if abs(v) <= law.v_deadband:
+        return v                                           # too slow: passes through x = 0
+    w = -2.0 * law.alpha * v
+    impulses.append((t, "i", w))
+    return v + w
+
+
+def _control_ii(law, t: float, x: float, v: float, impulses: list):
+    """Control (ii) at a stop: ``(v, armed, active, termination)`` after it."""
+    if abs(x) <= law.x_deadband:
+        return v, False, False, "settled"
+    w = -2.0 * law.beta * abs(x) * np.sign(x)
+    impulses.append((t, "ii", w))
+    v = v + w
+    return (v, True, True, "t_final") if abs(v) > law.v_stop else (v, False, False, "stalled")
+
+
+def partI_hybrid_peer(example, alpha: float, rtol: float = 1e-10, atol: float = 1e-12, method: str = "DOP853",
+                      max_solves: int = 100000, law_overrides: dict | None = None) -> HybridPeerResult:
+    """The ideal impulse law (3) on the numerical example by ``solve_ivp`` with events, restarted at every impulse.
+
+    The damped mass ``x'' = -D(t) x'`` (eqs. (1)-(2), no input between
+    impulses) is integrated piece by piece: a piece ends at the next step of
+    the example's piecewise-constant ``D(t)``, at ``t_final``, or at a
+    terminal event. The law's rules: at ``x = 0`` control (i) sets
+    ``v+ = (1 - 2 alpha) v-`` unless ``|v-| <= v_deadband`` (then the mass
+    passes through); at a stop, ``|v|`` falling to ``v_stop`` while the stop
+    detector is armed, control (ii) adds ``-2 beta |x| sign(x)`` unless
+    ``|x| <= x_deadband`` (then impulsing ends: settled). The detector
+    re-arms only if the kick lifts ``|v|`` above ``v_stop``; otherwise
+    impulsing ends (stalled). It also ends after ``max_impulses`` impulses.
+
+    Parameters
+    ----------
+    example : NumericalExample
+        :func:`workbook.partI.numerical_example`: plant, ``x0``, ``beta``,
+        ``t_final``, the ideal law's stop threshold and dead bands.
+    alpha : float
+        Weight factor of control (i), ``0.5 < alpha < 1``.
+    rtol, atol : float
+        Tolerances of ``solve_ivp``, > 0.
+    method : {"DOP853", "RK45", "LSODA", "Radau"}
+        The ``solve_ivp`` method.
+    max_solves : int
+        Most ``solve_ivp`` calls, >= 1.
+    law_overrides : dict, optional
+        Other settings of the law (``v_stop``, ``x_deadband``,
+        ``v_deadband``, ``max_impulses``, ``beta``), passed to
+        :meth:`~workbook.partI.NumericalExample.law`; only its values are
+        read, none of its methods.
+
+    Returns
+    -------
+    HybridPeerResult
+
+    Raises
+    ------
+    ParameterError
+        For a bad argument, or more calls than ``max_solves``.
+    """
+    from scipy.integrate import solve_ivp
+    law = example.law(alpha, "ideal", **(law_overrides or {}))
+    rtol, atol = check_positive(rtol, "rtol"), check_positive(atol, "atol")
+    method = check_choice(method, ("DOP853", "RK45", "LSODA", "Radau"), "method")
+    max_solves = check_int(max_solves, "max_solves", 1)
+    plant, t_final = example.plant, example.t_final
+    t, x, v = 0.0, float(example.x0[0]), float(example.x0[1])
+    armed, active, termination, solves = True, True, "t_final", 0
+    impulses = []                                          # (t, control, weight)
+
+    while t < t_final:
+        if active and len(impulses) >= law.max_impulses:
+            active, termination = False, "max_impulses"
+        if active and armed and abs(v) <= law.v_stop:      # stopped at the start of the piece
+            v, armed, active, termination = _control_ii(law, t, x, v, impulses)
+            continue
+        solves += 1
+        if solves > max_solves:
+            raise ParameterError(f"max_solves = {max_solves} exceeded at t = {t:.6g} s")
+        D = float(plant.damping(t))
+        t_end = min(plant.next_damping_change(t), t_final)
+        events = ([_crossing_event(x, v)] + ([_slowdown_event(law.v_stop)] if armed else [])) if active else None
+        sol = solve_ivp(lambda _t, y: [y[1], -D * y[1]], (t, t_end), [x, v], method=method, rtol=rtol, atol=atol,
+                        events=events)
+        if sol.status != 1:                                # no event: on to the next piece
+            t, x, v = t_end, float(sol.y[0, -1]), float(sol.y[1, -1])
+            continue
+        k, t, x, v = _first_event(sol)
+        if k == 0:                                         # x = 0: control (i)
+            x, v = 0.0, _control_i(law, t, v, impulses)
+        else:                                              # a stop: control (ii)
+            v, armed, active, termination = _control_ii(law, t, x, v, impulses)
+    return HybridPeerResult(np.array([i[0] for i in impulses]), tuple(i[1] for i in impulses),
+                            np.array([i[2] for i in impulses]), np.array([x, v]), termination, solves)
 
 
 #: The peer script of the cold comparison (run as ``python -c``): the LP at T = 1 ms of Table I (our

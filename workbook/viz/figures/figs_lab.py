@@ -43,16 +43,16 @@ def plot_lab_run(run, reference=None, axes=None, title: str = ""):
         axes[0].plot(run.t, run.y[i], color=colors[i % 3], lw=1.3, label=f"{name} measured")
     axes[0].set_ylabel(f"position ({run.units[0]})")
     axes[1].step(run.t, run.u, where="post", color=COLORS["main"], lw=1.1, label="output written")
-    axes[1].set_ylabel("output u (N m)")
+    axes[1].set_ylabel("u (N m)")
     if reference is not None:
         t_ref, y_ref, u_ref = reference
         m = min(len(t_ref), run.n)
         q = run.resolution[0]
         for i, name in enumerate(run.channels):
             axes[2].plot(run.t[:m], (run.y[i, :m] - np.asarray(y_ref)[i, :m]) / q, color=colors[i % 3], lw=1.1,
-                         label=f"{name}")
+                         label=f"{name}: measured - simulated")
         axes[2].axhline(0.0, color=COLORS["muted"], lw=0.8)
-        axes[2].set_ylabel("measured - simulated\n(encoder counts)")
+        axes[2].set_ylabel("diff. (counts)")
         axes[1].step(t_ref[:len(u_ref)], u_ref, where="post", color=COLORS["second"], lw=1.0, ls="--",
                      label="simulation's input")
         legend_outside(axes[2])
