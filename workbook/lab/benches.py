@@ -98,7 +98,23 @@ class EmulatedBench(SerialDevice):
             raise
 
     def start(self, dt: float, lockstep: bool | None = None) -> None:
-        """Start sampling; lock-step unless the bench is real time (or ``lockstep`` says otherwise)."""
+        """Start sampling; lock-step unless the bench is real time (or ``lockstep`` says otherwise).
+
+        Parameters
+        ----------
+        dt : float
+            Sample period (s), a whole number of microseconds, at least ``info.min_period``.
+        lockstep : bool, optional
+            Lock-step (True) or the emulator's clock (False); None: lock-step unless the bench
+            was made real time.
+
+        Raises
+        ------
+        ParameterError
+            For a period the emulator cannot serve (see :meth:`~workbook.lab.serial_device.SerialDevice.start`).
+        DeviceError
+            If the port fails.
+        """
         super().start(dt, lockstep=self._lockstep_default if lockstep is None else lockstep)
 
     def close(self) -> None:

@@ -54,6 +54,20 @@ class ProfilePlayback:
     def from_csv(cls, path, design: str | None = None, tail: float = 0.0) -> "ProfilePlayback":
         """The profile of a CSV written by ``python -m workbook lp``, checked against its sidecar.
 
+        Parameters
+        ----------
+        path : str or Path
+            The profile's CSV file (header ``t_s,u_Nm``), with its sidecar.
+        design : str, optional
+            Require this design (as recorded in the sidecar); None: any.
+        tail : float
+            Time after the profile (s) before :attr:`done` (0: done at the end).
+
+        Returns
+        -------
+        ProfilePlayback
+            The profile's samples (N m) at its hold time ``T`` (s).
+
         Raises
         ------
         ParameterError

@@ -41,7 +41,13 @@ SPIN = 1.5e-3
 
 
 def wait_until(deadline: float) -> None:
-    """Wait until ``time.perf_counter()`` reaches ``deadline``: sleep, then poll the last :data:`SPIN` s."""
+    """Wait until ``time.perf_counter()`` reaches ``deadline``: sleep, then poll the last :data:`SPIN` s.
+
+    Parameters
+    ----------
+    deadline : float
+        A time of :func:`time.perf_counter` (s); a deadline in the past returns at once.
+    """
     left = deadline - time.perf_counter()
     if left > SPIN:
         time.sleep(left - SPIN)
@@ -99,10 +105,22 @@ class DeviceInfo:
     def duty(self, u: float) -> int:
         """The integer duty sent for the output ``u`` (N m): ``round(u / u_max * FULL_SCALE)``.
 
+        Parameters
+        ----------
+        u : float
+            The output (N m), ``|u| <= u_max``.
+
+        Returns
+        -------
+        int
+            The duty, in ``[-FULL_SCALE, FULL_SCALE]`` (:data:`FULL_SCALE` steps per ``u_max``).
+
         Raises
         ------
         ParameterError
             If ``u`` is not finite or ``|u| > u_max`` (an output is refused, never clipped).
+        ParameterTypeError
+            If ``u`` is not a number.
         """
         try:
             u = float(u)
@@ -114,11 +132,33 @@ class DeviceInfo:
         return max(-FULL_SCALE, min(FULL_SCALE, round(u / self.u_max * FULL_SCALE)))
 
     def output(self, duty: int) -> float:
-        """The output (N m) a duty stands for (the inverse of :meth:`duty` up to its rounding)."""
+        """The output (N m) a duty stands for (the inverse of :meth:`duty` up to its rounding).
+
+        Parameters
+        ----------
+        duty : int
+            A duty (:data:`FULL_SCALE` steps per ``u_max``).
+
+        Returns
+        -------
+        float
+            The output ``duty * u_max / FULL_SCALE`` (N m).
+        """
         return duty * self.u_max / FULL_SCALE
 
     def positions(self, counts) -> np.ndarray:
-        """Positions (channel units) of encoder counts."""
+        """Positions (channel units) of encoder counts.
+
+        Parameters
+        ----------
+        counts : array_like of int
+            Encoder counts, one per channel (along the last axis).
+
+        Returns
+        -------
+        ndarray
+            ``counts`` times each channel's resolution, in the channels' units (float, same shape).
+        """
         return np.asarray(counts, dtype=float) * np.asarray(self.resolution)
 
 
@@ -163,11 +203,32 @@ class Device(ABC):
 
     @abstractmethod
     def start(self, dt: float) -> None:
-        """Start sampling every ``dt`` s (>= ``info.min_period``); the output starts at zero."""
+        """Start sampling every ``dt`` s (>= ``info.min_period``); the output starts at zero.
+
+        Parameters
+        ----------
+        dt : float
+            Sample period (s), at least ``info.min_period``.
+
+        Raises
+        ------
+        ParameterError
+            If ``dt`` is not positive or below ``info.min_period`` (see :meth:`check_period`).
+        """
 
     @abstractmethod
     def read(self, timeout: float | None = None) -> Sample:
         """The next sample; blocks until it is taken.
+
+        Parameters
+        ----------
+        timeout : float, optional
+            Longest wait for the sample (s); None: the device's default.
+
+        Returns
+        -------
+        Sample
+            The sample: index ``k``, device time (s), encoder counts, positions (channel units), flags.
 
         Raises
         ------
@@ -177,7 +238,20 @@ class Device(ABC):
 
     @abstractmethod
     def write(self, u: float) -> None:
-        """Output ``u`` (N m), held until the next write; refused if ``|u| > info.u_max``."""
+        """Output ``u`` (N m), held until the next write; refused if ``|u| > info.u_max``.
+
+        Parameters
+        ----------
+        u : float
+            The output (N m), ``|u| <= info.u_max``.
+
+        Raises
+        ------
+        ParameterError
+            If ``u`` is not finite or ``|u| > info.u_max`` (see :meth:`DeviceInfo.duty`).
+        DeviceError
+            If the device is not sampling or fails.
+        """
 
     @abstractmethod
     def stop(self) -> None:
@@ -195,7 +269,25 @@ class Device(ABC):
         return False
 
     def check_period(self, dt: float) -> float:
-        """``dt`` checked against the device's shortest period."""
+        """``dt`` checked against the device's shortest period.
+
+        Parameters
+        ----------
+        dt : float
+            Sample period (s).
+
+        Returns
+        -------
+        float
+            ``dt`` as a float.
+
+        Raises
+        ------
+        ParameterError
+            If ``dt`` is not finite and positive, or below ``info.min_period``.
+        ParameterTypeError
+            If ``dt`` is not a real number.
+        """
         dt = check_positive(dt, "dt")
         if dt < self.info.min_period * (1 - 1e-9):
             raise ParameterError(f"dt must be >= {self.info.min_period} s (the shortest period {self.info.name} "

@@ -137,6 +137,13 @@ def crc8(data: bytes) -> int:
 class FrameError(DeviceError):
     """A received line that is not a valid frame (too long, malformed, bad CRC); it is dropped.
 
+    Parameters
+    ----------
+    kind : str
+        ``"too long"``, ``"malformed"`` or ``"crc"``.
+    message : str
+        What is wrong with the line; the error's message is ``"<kind>: <message>"``.
+
     Attributes
     ----------
     kind : str
@@ -255,6 +262,17 @@ def _arg(value, name: str, lo: int, hi: int) -> int:
 def flag_bits(flags) -> int:
     """The flags field of a set of flag names (:data:`FLAGS`), or an int checked against them.
 
+    Parameters
+    ----------
+    flags : int or iterable of str
+        A flags field (bit ``i`` is ``FLAGS[i]``) or flag names (``"watchdog"``, ``"late"``,
+        ``"bad_frame"``, ``"limit"``).
+
+    Returns
+    -------
+    int
+        The flags field, ``0 ... 2 ** len(FLAGS) - 1``.
+
     Raises
     ------
     ParameterError
@@ -272,30 +290,109 @@ def flag_bits(flags) -> int:
 
 
 def flag_names(bits: int) -> frozenset:
-    """The flag names (:data:`FLAGS`) of a flags field (bits beyond them are ignored)."""
+    """The flag names (:data:`FLAGS`) of a flags field (bits beyond them are ignored).
+
+    Parameters
+    ----------
+    bits : int
+        The flags field (bit ``i`` is ``FLAGS[i]``).
+
+    Returns
+    -------
+    frozenset of str
+        The names of the bits that are set.
+    """
     return frozenset(name for bit, name in FLAGS.items() if bits >> bit & 1)
 
 
 # -- frames: host to device
 def hello(version: int = VERSION) -> bytes:
-    """``H <version>``: the host's handshake."""
+    """``H <version>``: the host's handshake.
+
+    Parameters
+    ----------
+    version : int
+        Protocol version the host speaks (default :data:`VERSION`), unsigned 32 bit, >= 1.
+
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
+
+    Raises
+    ------
+    ParameterError
+        If ``version`` is out of range.
+    """
     return encode("H", _arg(version, "version", 1, _U32))
 
 
 def parse_hello_request(fields) -> int:
-    """The version of a host's ``H <version>``."""
+    """The version of a host's ``H <version>``.
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+
+    Returns
+    -------
+    int
+        The version the host asks for.
+
+    Raises
+    ------
+    FrameError
+        ``kind = "malformed"`` for another type, field count or a version out of range.
+    """
     _check_fields(fields, "H", 2)
     return _int(fields[1], "version", 1, _U32)
 
 
 def start_frame(period_us: int, lockstep: bool = False) -> bytes:
-    """``S <period_us>`` (``S <period_us> L`` in lock-step, emulator only)."""
+    """``S <period_us>`` (``S <period_us> L`` in lock-step, emulator only).
+
+    Parameters
+    ----------
+    period_us : int
+        Sample period (µs), unsigned 32 bit, >= 1.
+    lockstep : bool
+        Ask for lock-step (emulator only; a board answers ``E P``).
+
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
+
+    Raises
+    ------
+    ParameterError
+        If ``period_us`` is out of range.
+    """
     period_us = _arg(period_us, "period_us", 1, _U32)
     return encode("S", period_us, "L") if lockstep else encode("S", period_us)
 
 
 def parse_start(fields) -> tuple[int, bool]:
-    """``(period_us, lockstep)`` of an ``S`` frame."""
+    """``(period_us, lockstep)`` of an ``S`` frame.
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+
+    Returns
+    -------
+    period_us : int
+        Sample period (µs).
+    lockstep : bool
+        True for ``S <period_us> L``.
+
+    Raises
+    ------
+    FrameError
+        ``kind = "malformed"`` for another type or field count, a period out of range, a third field other than ``L``.
+    """
     _check_fields(fields, "S", (2, 3))
     if len(fields) == 3 and fields[2] != "L":
         raise FrameError("malformed", f"the third field of S must be L (lock-step), got {fields[2][:8]!r}")
@@ -304,6 +401,18 @@ def parse_start(fields) -> tuple[int, bool]:
 
 def output_frame(k: int, duty: int) -> bytes:
     """``U <k> <duty>``: the output for sample ``k``.
+
+    Parameters
+    ----------
+    k : int
+        Index of the sample answered, unsigned 32 bit.
+    duty : int
+        The output, ``|duty| <= FULL_SCALE`` (full scale = the bench's ``u_max``).
+
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
 
     Raises
     ------
@@ -314,18 +423,53 @@ def output_frame(k: int, duty: int) -> bytes:
 
 
 def parse_output(fields) -> tuple[int, int]:
-    """``(k, duty)`` of a ``U`` frame; the duty is *not* range-checked (a device answers ``E D``)."""
+    """``(k, duty)`` of a ``U`` frame; the duty is *not* range-checked (a device answers ``E D``).
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+
+    Returns
+    -------
+    k : int
+        Index of the sample answered.
+    duty : int
+        The duty, any signed 32-bit integer (the caller checks ``|duty| <= FULL_SCALE``).
+
+    Raises
+    ------
+    FrameError
+        ``kind = "malformed"`` for another type or field count, ``k`` not unsigned 32 bit, ``duty`` not signed 32 bit.
+    """
     _check_fields(fields, "U", 3)
     return _int(fields[1], "k", 0, _U32), _int(fields[2], "duty", *_I32)
 
 
 def stop_frame() -> bytes:
-    """``X``: stop."""
+    """``X``: stop.
+
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
+    """
     return encode("X")
 
 
 def parse_stop(fields) -> None:
-    """Check a host's ``X`` (no field)."""
+    """Check a host's ``X`` (no field).
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+
+    Raises
+    ------
+    FrameError
+        ``kind = "malformed"`` for another type or any field after ``X``.
+    """
     _check_fields(fields, "X", 1)
 
 
@@ -341,25 +485,99 @@ class Hello(NamedTuple):
 
 
 def hello_reply(name: str, n_enc: int, max_rate_hz: int, watchdog_ms: int, version: int = VERSION) -> bytes:
-    """``H <version> <name> <n_enc> <max_rate_hz> <watchdog_ms>``: the device's answer to ``H``."""
+    """``H <version> <name> <n_enc> <max_rate_hz> <watchdog_ms>``: the device's answer to ``H``.
+
+    Parameters
+    ----------
+    name : str
+        Device name, printable ASCII without spaces.
+    n_enc : int
+        Number of encoders, 1 ... 16 (version 1 serves at most two within :data:`MAX_LINE`).
+    max_rate_hz : int
+        Highest sample rate the device serves (Hz), >= 1.
+    watchdog_ms : int
+        Watchdog time (ms), >= 1.
+    version : int
+        Protocol version (default :data:`VERSION`).
+
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
+
+    Raises
+    ------
+    ParameterError
+        For a value out of its range, a name with a space, or a line over :data:`MAX_LINE`.
+    ParameterTypeError
+        For a numeric field that is not an integer.
+    """
     return encode("H", _arg(version, "version", 1, _U32), name, _arg(n_enc, "n_enc", 1, 16),
                   _arg(max_rate_hz, "max_rate_hz", 1, _U32), _arg(watchdog_ms, "watchdog_ms", 1, _U32))
 
 
 def parse_hello(fields) -> Hello:
-    """The :class:`Hello` of a device's ``H`` answer."""
+    """The :class:`Hello` of a device's ``H`` answer.
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+
+    Returns
+    -------
+    Hello
+        Version, name, number of encoders, highest rate (Hz), watchdog time (ms).
+
+    Raises
+    ------
+    FrameError
+        ``kind = "malformed"`` for another type or field count, or an integer field out of range.
+    """
     _check_fields(fields, "H", 6)
     return Hello(_int(fields[1], "version", 1, _U32), fields[2], _int(fields[3], "n_enc", 1, 16),
                  _int(fields[4], "max_rate_hz", 1, _U32), _int(fields[5], "watchdog_ms", 1, _U32))
 
 
 def stopped_frame(k_last: int) -> bytes:
-    """``X <k_last>``: the device's answer to ``X`` (-1 if no sample was taken)."""
+    """``X <k_last>``: the device's answer to ``X`` (-1 if no sample was taken).
+
+    Parameters
+    ----------
+    k_last : int
+        Index of the last sample taken, -1 ... 2 ** 32 - 1 (-1: none).
+
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
+
+    Raises
+    ------
+    ParameterError
+        If ``k_last`` is out of range.
+    """
     return encode("X", _arg(k_last, "k_last", -1, _U32))
 
 
 def parse_stopped(fields) -> int:
-    """``k_last`` of a device's ``X <k_last>``."""
+    """``k_last`` of a device's ``X <k_last>``.
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+
+    Returns
+    -------
+    int
+        Index of the last sample taken (-1: none).
+
+    Raises
+    ------
+    FrameError
+        ``kind = "malformed"`` for another type or field count, or ``k_last`` out of range.
+    """
     _check_fields(fields, "X", 2)
     return _int(fields[1], "k_last", -1, _U32)
 
@@ -376,6 +594,11 @@ def sample_frame(k: int, t_us: int, counts, flags=0) -> bytes:
     flags : int or iterable of str
         The flags field or flag names (:data:`FLAGS`).
 
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
+
     Raises
     ------
     ParameterError
@@ -389,6 +612,24 @@ def sample_frame(k: int, t_us: int, counts, flags=0) -> bytes:
 
 def parse_sample(fields, n_enc: int) -> tuple[int, int, tuple, frozenset]:
     """``(k, t_us, counts, flag names)`` of a ``Y`` frame of ``n_enc`` encoders.
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+    n_enc : int
+        Number of encoders the device has (from the handshake).
+
+    Returns
+    -------
+    k : int
+        Sample index since ``S``.
+    t_us : int
+        Device time of the sample (µs since ``S``, unsigned 32 bit: it wraps).
+    counts : tuple of int
+        Encoder counts, ``n_enc`` of them.
+    flags : frozenset of str
+        The flag names (:data:`FLAGS`).
 
     Raises
     ------
@@ -404,14 +645,46 @@ def parse_sample(fields, n_enc: int) -> tuple[int, int, tuple, frozenset]:
 
 
 def error_frame(code: str) -> bytes:
-    """``E <code>`` (:data:`ERRORS`)."""
+    """``E <code>`` (:data:`ERRORS`).
+
+    Parameters
+    ----------
+    code : str
+        One of the keys of :data:`ERRORS` (``"V"``, ``"P"``, ``"D"``, ``"C"``, ``"S"``).
+
+    Returns
+    -------
+    bytes
+        The line (:func:`encode`).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown code.
+    """
     if code not in ERRORS:
         raise ParameterError(f"code must be one of {sorted(ERRORS)}, got {code!r}")
     return encode("E", code)
 
 
 def parse_error(fields) -> str:
-    """The code of an ``E`` frame (one upper-case letter; :data:`ERRORS` says what the known ones mean)."""
+    """The code of an ``E`` frame (one upper-case letter; :data:`ERRORS` says what the known ones mean).
+
+    Parameters
+    ----------
+    fields : tuple of str
+        The fields of a received line (:func:`decode`), its type letter first.
+
+    Returns
+    -------
+    str
+        The code, one upper-case letter (possibly not in :data:`ERRORS`).
+
+    Raises
+    ------
+    FrameError
+        ``kind = "malformed"`` for another type or field count, or a code that is not one upper-case letter.
+    """
     _check_fields(fields, "E", 2)
     if not (len(fields[1]) == 1 and "A" <= fields[1] <= "Z"):
         raise FrameError("malformed", f"an error code is one upper-case letter, got {fields[1][:8]!r}")

@@ -66,7 +66,19 @@ class TimingStats:
     lost: int
 
     def table(self, dt: float) -> str:
-        """A plain-text summary in microseconds."""
+        """A plain-text summary in microseconds.
+
+        Parameters
+        ----------
+        dt : float
+            The run's sample time (s), shown next to the mean period.
+
+        Returns
+        -------
+        str
+            One line: period (mean, standard deviation, worst deviation), latency (max, p99) in µs,
+            overruns and lost samples.
+        """
         us = 1e6
         return (f"period {self.period_mean * us:.1f} us mean (dt {dt * us:.0f} us), std {self.period_std * us:.1f} us, "
                 f"worst deviation {self.period_jitter * us:.1f} us; latency max {self.latency_max * us:.1f} us, "
@@ -105,6 +117,9 @@ class LabRun:
         One of :data:`STOP_REASONS` (another is refused).
     message : str
         Detail of the stop (the device error, the limit that was hit).
+    meta : dict
+        Anything the caller adds to the log's header (the controller, the profile's source);
+        JSON-serialisable.
     """
 
     device: str
@@ -135,7 +150,13 @@ class LabRun:
         return len(self.k)
 
     def timing(self) -> TimingStats:
-        """Period, jitter, latency and overruns of the run (:class:`TimingStats`)."""
+        """Period, jitter, latency and overruns of the run (:class:`TimingStats`).
+
+        Returns
+        -------
+        TimingStats
+            From the host times ``t_read``, ``t_write`` (s) and the device index ``k``.
+        """
         per = np.diff(self.t_read) if self.n > 1 else np.array([self.dt])
         lat = self.t_write - self.t_read
         due = self.t_read[0] + (self.k - self.k[0] + 1) * self.dt if self.n else np.array([])
@@ -146,7 +167,14 @@ class LabRun:
                            float(np.percentile(lat, 99)) if self.n else 0.0, late, lost)
 
     def csv_text(self) -> str:
-        """The log as CSV: ``# `` metadata lines (JSON), a header, one row per sample."""
+        """The log as CSV: ``# `` metadata lines (JSON), a header, one row per sample.
+
+        Returns
+        -------
+        str
+            The CSV text: a ``# {...}`` line with :attr:`meta` and the run's fields (JSON), the header
+            ``k,t_s,u_Nm,<channel>_<unit>...,flags,t_read_s,t_write_s``, one row per sample.
+        """
         meta = dict(self.meta, device=self.device, channels=list(self.channels), units=list(self.units),
                     resolution=list(self.resolution), dt=self.dt, stop_reason=self.stop_reason, message=self.message, n=self.n)
         head = ["k", "t_s", "u_Nm"] + [f"{c}_{u}" for c, u in zip(self.channels, self.units)] + [
@@ -159,7 +187,18 @@ class LabRun:
         return "\n".join(lines) + "\n"
 
     def save(self, path) -> str:
-        """Write :meth:`csv_text` to ``path`` atomically (a killed run leaves the old file or none)."""
+        """Write :meth:`csv_text` to ``path`` atomically (a killed run leaves the old file or none).
+
+        Parameters
+        ----------
+        path : str or Path
+            The CSV file; its folder must exist.
+
+        Returns
+        -------
+        str
+            The path written.
+        """
         return str(atomic_write(path, self.csv_text()))
 
 

@@ -255,6 +255,11 @@ class SerialDevice(Device):
     def write(self, u: float) -> None:
         """Send ``U <k> <duty>`` for the last sample read, ``duty = info.duty(u)``.
 
+        Parameters
+        ----------
+        u : float
+            The output (N m), ``|u| <= info.u_max``.
+
         Raises
         ------
         ParameterError

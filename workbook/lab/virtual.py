@@ -69,6 +69,18 @@ class VirtualDevice(Device):
 
     # -- the interface
     def start(self, dt: float) -> None:
+        """Start again at ``x0`` (sample 0, at time 0, is the state ``x0``); the output is zero until written.
+
+        Parameters
+        ----------
+        dt : float
+            Sample period (s), at least ``info.min_period``.
+
+        Raises
+        ------
+        ParameterError
+            If ``dt`` is not positive or below ``info.min_period``.
+        """
         self._dt = self.check_period(dt)
         self._x = self.x0.copy()
         self._k = -1
@@ -77,6 +89,27 @@ class VirtualDevice(Device):
         self._t0 = time.perf_counter()
 
     def read(self, timeout: float | None = None) -> Sample:
+        """The next sample: the plant advanced over the last sample with its held output.
+
+        Parameters
+        ----------
+        timeout : float, optional
+            Real time only: the longest wait for the next tick (s); None: no limit (a tick is
+            at most ``dt`` away). Ignored as fast as possible.
+
+        Returns
+        -------
+        Sample
+            Index ``k``, time ``k * dt`` (s), encoder counts ``floor(position / resolution)``,
+            their positions (channel units), flags (``"late"``, ``"limit"``) and ``truth``, the
+            plant's full state.
+
+        Raises
+        ------
+        DeviceError
+            Before :meth:`start`, if the simulated states are not finite, or (real time) if the
+            next tick is more than ``timeout`` s away.
+        """
         if self._dt is None:
             raise DeviceError("read() before start(): call start(dt) first")
         dt = self._dt
@@ -103,6 +136,22 @@ class VirtualDevice(Device):
                       self._x.copy())
 
     def write(self, u: float) -> None:
+        """Output ``u`` (N m) over the current sample (in real time after its tick: from the next, ``"late"``).
+
+        Parameters
+        ----------
+        u : float
+            The output (N m), ``|u| <= info.u_max``.
+
+        Raises
+        ------
+        ParameterError
+            If ``u`` is not finite or ``|u| > info.u_max`` (refused, never clipped).
+        ParameterTypeError
+            If ``u`` is not a number.
+        DeviceError
+            Before :meth:`start`.
+        """
         if self._dt is None:
             raise DeviceError("write() before start(): call start(dt) first")
         self.info.duty(u)                        # refuses a non-number or |u| > u_max
