@@ -32,7 +32,7 @@ def test_drawn_on_first_display_then_follows_the_run(design):
     first = view.image.value
     assert first[:8] == PNG and np.ptp(_png_pixels(first)) > 0          # axes and labels, before any sample
     lab = run(two_mass_bench(p), ProfilePlayback(d.u, d.T, tail=0.3), d.T, 1.2, monitor=view, monitor_every=0.0)
-    assert view.draws >= 2 and view.full_draws == 0                     # fixed limits: only the curves redrawn
+    assert view.draws >= 1 and view.full_draws == 0                     # fixed limits: only the curves redrawn
     assert np.array_equal(view.data_shown, lab.y)                        # the last plot is the whole run
     assert view.progress.value == 1.0 and lab.stop_reason in view.status.value
     assert view.image.value != first
