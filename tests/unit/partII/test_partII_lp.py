@@ -123,7 +123,7 @@ def test_search_agrees_with_bisection(small, nominal):
 
 def test_history_records(small, nominal):
     """One LPRecord per LP: consistent fields, the bracket closed to one sample."""
-    steps = {"start", "secant", "grow", "bisect", "check"}
+    steps = {"start", "secant", "grow", "gallop", "bisect", "check"}
     for r in nominal.history:
         assert r.t_f == pytest.approx(r.N * small.T) and r.step in steps
         assert r.feasible is (r.status == "optimal") and (r.miss == 0.0) is bool(r.feasible) or r.miss < 1e-8
@@ -414,6 +414,7 @@ def test_cli_checks_out_is_writable_before_solving(tmp_path, capsys, monkeypatch
 @pytest.mark.parametrize("n_star, miss, steps", [
     (721, lambda n: 2e-5 * (721 - n) ** 1.5, {"start", "secant"}),     # falling miss: secant steps
     (1900, lambda n: 0.5, {"start", "grow", "bisect"}),                 # flat miss: no secant model
+    (1200, lambda n: 1e-6 * (1200 - n) ** 3, {"start", "secant", "gallop"}),   # secant steps fall short
 ])
 def test_search_state_machine_on_a_synthetic_boundary(n_star, miss, steps):
     """The state machine alone (no LP): it ends on the boundary, with the expected kinds of step."""
@@ -429,9 +430,46 @@ def test_search_state_machine_on_a_synthetic_boundary(n_star, miss, steps):
     assert steps <= {r.step for r in s.records} and len(s.records) < 20
 
 
+@pytest.mark.parametrize("start, n_star, most", [(780, 721, 12), (722, 721, 4), (721, 721, 3), (725, 700, 12)])
+def test_a_feasible_predicted_start_gallops_down(start, n_star, most):
+    """A coarse search predicted a start that is feasible: steps of 1, 2, 4, ... down from it, then the
+    secant (with the coarse slope) or bisection; never a bisection down to the rigid-body bound."""
+    from workbook.partII.lp.search import LPRecord, _Search
+    s = _Search(T=1e-3, lo=665, N_max=20000, start=[start], slope=0.19)
+    while not s.done:
+        N, step = s.next_N()
+        ok = N >= n_star
+        s.record(LPRecord(N, N * 1e-3, "optimal" if ok else "infeasible", "-", 0.0,
+                          0.0 if ok else 1.9e-4 * (n_star - N), step, ok))
+    assert (s.lo, s.hi) == (n_star - 1, n_star) and len(s.records) <= most
+    downs = [r.N for r in s.records if r.step == "gallop"]
+    assert downs == [start - 2 ** (k + 1) + 1 for k in range(len(downs))]   # 1, 2, 4, ... below the last feasible
+    assert min(r.N for r in s.records) >= min(n_star - 1, start - 2 * (start - n_star) - 1)   # not down to lo
+
+
+def test_auto_coarse_sampling_times():
+    """The default cascade: 10 T, at most 10 ms and t_rigid / 50, and only if at least 2 T."""
+    from workbook.partII.lp.search import AUTO_COARSE_BELOW, auto_coarse_T
+    assert auto_coarse_T(1e-3, 0.666) == pytest.approx(1e-2)
+    assert auto_coarse_T(1e-5, 0.666) == pytest.approx(1e-4)
+    assert auto_coarse_T(2e-3, 0.666) == pytest.approx(1e-2)              # capped at 10 ms
+    assert auto_coarse_T(1e-3, 0.25) == pytest.approx(5e-3)               # t_rigid / 50
+    assert auto_coarse_T(1e-3, 0.09) is None                              # 1.8 ms < 2 T: not worth it
+    assert auto_coarse_T(AUTO_COARSE_BELOW, 0.666) is None and auto_coarse_T(5e-3, 0.666) is None
+
+
+def _cascade(T, t_rigid):
+    from workbook.partII.lp.search import auto_coarse_T
+    levels = [T]
+    while auto_coarse_T(levels[-1], t_rigid) is not None:
+        levels.append(auto_coarse_T(levels[-1], t_rigid))
+    return levels
+
+
 @pytest.mark.slow
 def test_a_fine_T_starts_coarse_by_default_and_finds_the_same_N(params, monkeypatch):
-    """Below 0.5 ms the default search starts at 10 T (then 1 ms): the same N as the search at T alone."""
+    """Below 2.5 ms the default search starts coarse (0.2 ms: 2 ms, then 10 ms): the same N as the search at T
+    alone, with at most 3 LPs at 0.2 ms."""
     from workbook.partII.lp import search
     limits = []
     real = search.solve_lp
@@ -441,8 +479,10 @@ def test_a_fine_T_starts_coarse_by_default_and_finds_the_same_N(params, monkeypa
         return real(spec, N, time_limit)
     monkeypatch.setattr(search, "solve_lp", spy)
     auto = min_time(params, T=2e-4)
+    levels = _cascade(2e-4, auto.lower_bound)
+    assert levels == pytest.approx([2e-4, 2e-3, 1e-2])
     fine = [lim for lim in limits if lim[0] == 2e-4]
-    assert {lim[0] for lim in limits} == {1e-3, 2e-4} and len(fine) == len(auto.history) <= 3
+    assert {lim[0] for lim in limits} == set(levels) and len(fine) == len(auto.history) <= 3
     limits.clear()
     alone = min_time(params, T=2e-4, coarse_T=2e-4)            # no pre-search
     assert {lim[0] for lim in limits} == {2e-4} and alone.N == auto.N

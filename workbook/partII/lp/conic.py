@@ -64,32 +64,41 @@ def conic_form(spec, N: int):
     nz = nX + N + n + 1
     it, im = nX + N, nz - 1                            # t (n entries), then m
 
-    def cols(M, c0):                                   # M placed at column c0 of a row block of width nz
-        M = sp.coo_matrix(M)
-        return sp.csr_matrix((M.data, (M.row, M.col + c0)), shape=(M.shape[0], nz))
+    rows, cols, vals, rhs = [], [], [], []
+    r0 = 0
 
-    eye_n, eye_N = sp.identity(n, format="csr"), sp.identity(N, format="csr")
-    m_col = sp.csr_matrix((np.ones(n), (np.arange(n), np.full(n, im))), shape=(n, nz))
-    t_col = cols(eye_n, it)
-    zero_rows = [cols(D, 0), cols(eye_n, 0)]
-    zero_b = [d, model.x0 / S]
-    end = cols(eye_n, n * nb)                          # X at the last block boundary
+    def place(parts, b_rows):                          # the next rows: sparse blocks M at their columns c0
+        nonlocal r0
+        for M, c0 in parts:
+            M = sp.coo_matrix(M)
+            rows.append(M.row + r0)
+            cols.append(M.col + c0)
+            vals.append(M.data)
+        rhs.append(np.asarray(b_rows, dtype=float))
+        r0 += len(rhs[-1])
+
+    eye_n, eye_N = sp.identity(n, format="coo"), sp.identity(N, format="coo")
+    m_col = sp.coo_matrix((np.ones(n), (np.arange(n), np.zeros(n, dtype=int))), shape=(n, 1))
     xt = model.x_target / S
-    nonneg = [cols(eye_N, nX), -cols(eye_N, nX),       # (8): v <= 1, v >= its floor
-              end - t_col, -end - t_col, t_col - m_col,   # (6) relaxed: |X_end - x_t / S| <= t <= m
-              -cols(sp.csr_matrix(([1.0], ([0], [0])), shape=(1, N)), nX)]   # (7), row 1: u(1) >= fs
-    nonneg_b = [np.ones(N), np.full(N, -input_floor(1.0, spec.braking)), xt, -xt, np.zeros(n),
-                [-(p.fs + spec.eps_torque) / p.Umax]]
+    place([(D, 0)], d)                                 # zero cone: the dynamics (5) by block,
+    place([(eye_n, 0)], model.x0 / S)                  # and x(1)
+    n_zero = r0
+    place([(eye_N, nX)], np.ones(N))                   # (8): v <= 1, v >= its floor
+    place([(-eye_N, nX)], np.full(N, -input_floor(1.0, spec.braking)))
+    place([(eye_n, n * nb), (-eye_n, it)], xt)         # (6) relaxed: |X_end - x_t / S| <= t <= m
+    place([(-eye_n, n * nb), (-eye_n, it)], -xt)
+    place([(eye_n, it), (-m_col, im)], np.zeros(n))
+    place([(sp.coo_matrix(([-1.0], ([0], [0])), shape=(1, 1)), nX)],
+          [-(p.fs + spec.eps_torque) / p.Umax])         # (7), row 1: u(1) >= fs
     if V is not None:                                  # (7), rows 2..N, then the rows between samples
-        nonneg.append(-cols(V, 0))
-        nonneg_b.append(-w)
-    A = sp.vstack(zero_rows + nonneg, format="csc")
-    b = np.concatenate([np.concatenate(zero_b), np.concatenate([np.asarray(x, dtype=float) for x in nonneg_b])])
+        place([(-V, 0)], -w)
+    A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(r0, nz))
+    A.sort_indices()
+    b = np.concatenate(rhs)
     q = np.zeros(nz)
     q[im] = 1.0
-    n_zero = sum(r.shape[0] for r in zero_rows)
     return {"P": sp.csc_matrix((nz, nz)), "q": q, "A": A, "b": b, "n_zero": n_zero,
-            "n_nonneg": A.shape[0] - n_zero, "iv": slice(nX, nX + N), "im": im}
+            "n_nonneg": r0 - n_zero, "iv": slice(nX, nX + N), "im": im}
 
 
 def solve_conic(spec, N: int, deadline: float):

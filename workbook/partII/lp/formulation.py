@@ -14,7 +14,7 @@ import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
 from ...core.validate import check_bool, check_int, check_positive
-from .model import DesignModel, predict_states
+from .model import DesignModel
 
 __all__ = ["LiftedLP", "lifted_lp", "sparse_blocks", "state_scales", "build_problem", "input_floor",
            "substep_times", "positivity_instants", "velocity_floors", "check_eps_velocity"]
@@ -306,11 +306,34 @@ def state_scales(model: DesignModel, N: int) -> np.ndarray:
     p = model.params
     # the rigid-body bang-coast input accelerates for the fraction d / (a + d) = fc / Umax of the time
     # (a = (Umax - fc)/J, d = fc/J); the parameters are validated already, so nothing is re-checked here
-    n_acc = max(1, int(round(N * p.fc / p.Umax)))
-    u_ref = np.where(np.arange(N) < n_acc, p.Umax, p.fc)
-    xs = predict_states(model.Ad, model.Bd, u_ref, p.fc, model.x0)
-    s = np.maximum(np.abs(xs).max(axis=1), np.abs(model.x_target))
+    n_acc = min(N, max(1, int(round(N * p.fc / p.Umax))))
+    ranges = _held_input_ranges(model.Ad, model.Bd, model.x0, ((n_acc, p.Umax - p.fc), (N - n_acc, 0.0)))
+    s = np.maximum(ranges, np.abs(model.x_target))
     return np.where(s > 0, s, 1.0)
+
+
+def _held_input_ranges(Ad, Bd, x0, pieces, chunk: int = 64) -> np.ndarray:
+    """``max |x(k)|`` per state along ``x(k+1) = A x(k) + B w`` with ``w`` held over pieces ``(samples, w)``.
+
+    The states of up to ``chunk`` samples at a time from the powers
+    ``A^j`` and sums ``sum_{l<j} A^l B`` (the model (5) with ``w = u - fc``,
+    as :func:`~workbook.partII.lp.model.predict_states` steps it, to
+    rounding): a few array operations instead of one per sample.
+    """
+    n = len(Bd)
+    K = max(1, min(chunk, sum(length for length, _ in pieces)))
+    P, G = np.empty((K + 1, n, n)), np.empty((K + 1, n))
+    P[0], G[0] = np.eye(n), 0.0
+    for j in range(K):
+        P[j + 1], G[j + 1] = Ad @ P[j], Ad @ G[j] + Bd
+    x = np.asarray(x0, dtype=float)
+    top = np.abs(x)
+    for length, wk in pieces:
+        while length > 0:
+            j = min(K, length)
+            X = P[1:j + 1] @ x + G[1:j + 1] * wk
+            top, x, length = np.maximum(top, np.abs(X).max(axis=0)), X[-1], length - j
+    return top
 
 
 def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps, between: int = 0):
@@ -366,48 +389,53 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps, be
         RA = np.einsum("jm,qmn->qjn", R, Apow[:M])         # C Phi(tau_j) A^q, q = 0..M-1
         rAB = AB @ R.T                                     # C Phi(tau_j) A^i B, shape (M, between)
         crAB = np.vstack([np.zeros(between), np.cumsum(rAB, axis=0)])
-    starts = np.arange(0, N, M)
-    nb = len(starts)
+    nb = -(-N // M)                                        # blocks: nb - 1 of M samples, the last of N - (nb-1) M
     nX = n * (nb + 1)                                      # columns of X; v follows
     D, V, Vb = ([], [], []), ([], [], []), ([], [], [])    # COO triplets (row, col, value)
     d, w, wb = [], [], []
+    cum_cab = np.cumsum(cab)
 
-    def put(triplets, r0, c0, dense):
+    def put(triplets, r0, c0, dense):                      # dense placed at (r0[i], c0[i]) for every block i
         rr, cc = np.nonzero(dense)
-        triplets[0].append(rr + r0)
-        triplets[1].append(cc + c0)
-        triplets[2].append(dense[rr, cc])
+        triplets[0].append((r0[:, None] + rr[None, :]).ravel())
+        triplets[1].append((c0[:, None] + cc[None, :]).ravel())
+        triplets[2].append(np.tile(dense[rr, cc], len(r0)))
 
-    row_v = row_b = 0
-    for j, s0 in enumerate(starts):
-        L = min(M, N - s0)
+    def blocks(js, L, Q, row_v, row_b):
+        """Rows of the blocks ``js`` (all of length ``L``, with velocity rows after q = 1..Q inputs)."""
+        s0 = js * M
         # x(s0 + L) = A^L x(s0) + sum_i A^{L-1-i} B (u(s0+i) - fc), scaled by S      (eq. (5))
-        put(D, j * n, j * n, -Apow[L] * (1 / S)[:, None] * S[None, :])
-        put(D, j * n, (j + 1) * n, np.eye(n))
-        put(D, j * n, nX + s0, -(AB[:L][::-1] * p.Umax / S).T)
-        d.append(-AB[:L].sum(axis=0) * p.fc / S)
-        # omega1 after q inputs of the block, q = 1..L, except at s = N             (eq. (7))
-        q = np.arange(1, L + 1)
-        q = q[s0 + q < N]
-        if len(q):
-            put(V, row_v, j * n, Apow[q][:, c, :] * S[None, :] / S[c])
-            toe = np.zeros((len(q), L))
+        put(D, js * n, js * n, -Apow[L] * (1 / S)[:, None] * S[None, :])
+        put(D, js * n, (js + 1) * n, np.eye(n))
+        put(D, js * n, nX + s0, -(AB[:L][::-1] * p.Umax / S).T)
+        d.append(np.tile(-AB[:L].sum(axis=0) * p.fc / S, len(js)))
+        # omega1 after q inputs of the block, q = 1..Q (all of them but s = N)       (eq. (7))
+        if Q:
+            q = np.arange(1, Q + 1)
+            rows = row_v + Q * np.arange(len(js))
+            put(V, rows, js * n, Apow[q][:, c, :] * S[None, :] / S[c])
+            toe = np.zeros((Q, L))
             for k, qk in enumerate(q):
                 toe[k, :qk] = cab[:qk][::-1]                    # C A^{q-1-l} B, l = 0..q-1
-            put(V, row_v, nX + s0, toe * p.Umax / S[c])
-            w.append(eps_s[s0 + q - 1] / S[c] + np.cumsum(cab)[q - 1] * p.fc / S[c])
-            row_v += len(q)
+            put(V, rows, nX + s0, toe * p.Umax / S[c])
+            w.append((eps_s[s0[:, None] + q[None, :] - 1] / S[c] + cum_cab[q - 1] * p.fc / S[c]).ravel())
         # omega1 at s T + tau_i inside the samples s = s0 + q, q = 0..L-1 (the rows between samples)
         if between:
-            put(Vb, row_b, j * n, RA[:L].reshape(L * between, n) * S[None, :] / S[c])
+            rows = row_b + L * between * np.arange(len(js))
+            put(Vb, rows, js * n, RA[:L].reshape(L * between, n) * S[None, :] / S[c])
             toe = np.zeros((L, between, L))
             for qk in range(L):
                 toe[qk, :, :qk] = rAB[:qk][::-1].T               # C Phi(tau_i) A^{q-1-l} B, l < q
                 toe[qk, :, qk] = cG                              # C Gamma(tau_i), the input held now
-            put(Vb, row_b, nX + s0, toe.reshape(L * between, L) * p.Umax / S[c])
-            wb.append((eps_b[s0 * between:(s0 + L) * between] + (crAB[:L] + cG[None, :]).reshape(-1) * p.fc)
-                      / S[c])
-            row_b += L * between
+            put(Vb, rows, nX + s0, toe.reshape(L * between, L) * p.Umax / S[c])
+            wb.append(((eps_b[s0[:, None] * between + np.arange(L * between)[None, :]]
+                        + (crAB[:L] + cG[None, :]).reshape(-1)[None, :] * p.fc) / S[c]).ravel())
+
+    # the nb - 1 full blocks are alike (only offsets and floors differ); the last one ends at s = N
+    L_last = N - (nb - 1) * M
+    blocks(np.arange(nb - 1), M, M, 0, 0)
+    blocks(np.array([nb - 1]), L_last, L_last - 1, (nb - 1) * M, (nb - 1) * M * between)
+    row_v, row_b = (nb - 1) * M + L_last - 1, N * between
     cat = np.concatenate
     Dm = sp.csr_matrix((cat(D[2]), (cat(D[0]), cat(D[1]))), shape=(n * nb, nX + N))
     if row_b:                                              # the rows between samples follow eq. (7)'s

@@ -5,11 +5,22 @@ boundary (``lo`` infeasible or below the rigid-body bound, ``hi`` feasible):
 
 * ``unbounded`` (no feasible ``N`` yet): a secant step on the final-state
   misses of the infeasible LPs (where the line through the last two
-  reaches ``m = 0``); without a model, or after three secant steps that
-  fell short, geometric growth ``N = 1.3 lo``; never beyond ``N_max``.
+  reaches ``m = 0``, or the line of the coarse search's slope through the
+  last one); after three secant steps that fell short, the step is
+  doubled each time (``"gallop"``); without any model, geometric growth
+  ``N = 1.3 lo``; never beyond ``N_max``.
 * ``bracketed``: the secant step, safeguarded by bisection when it leaves
   the bracket, has no model, or twice in a row did not halve the bracket.
-  It stops at ``hi - lo == 1`` (or when the time budget is used up).
+  When a coarse search predicted the start and that start was already
+  feasible, the search steps down from ``hi`` by 1, 2, 4, ... samples
+  (``"gallop"``) until an LP is infeasible, instead of bisecting down to
+  the rigid-body bound. It stops at ``hi - lo == 1`` (or when the time
+  budget is used up).
+
+By default a search at ``T`` below :data:`AUTO_COARSE_BELOW` first searches
+at a coarser sampling time (:func:`auto_coarse_T`, a cascade up to
+:data:`AUTO_COARSE_T`): its boundary and miss slope predict the fine
+boundary, and the fine search usually needs two LPs, ``N*`` and ``N* - 1``.
 """
 from __future__ import annotations
 
@@ -26,19 +37,24 @@ from .lpsize import BETWEEN, SPARSE_BLOCK
 from ..params import TwoMassParameters, load_two_mass
 from .solvers import DEFAULT_SOLVERS, MAX_NONZEROS, LPResult, LPSpec, refuse_too_large, solve_lp
 
-__all__ = ["DEFAULT_TIME_BUDGET", "AUTO_COARSE_BELOW", "AUTO_COARSE_FACTOR", "LIMIT_SAMPLES", "LPRecord",
-           "MinTimeResult", "min_time"]
+__all__ = ["DEFAULT_TIME_BUDGET", "AUTO_COARSE_BELOW", "AUTO_COARSE_FACTOR", "AUTO_COARSE_T",
+           "AUTO_COARSE_SAMPLES", "LIMIT_SAMPLES", "LPRecord", "MinTimeResult", "auto_coarse_T", "min_time"]
 
 #: Default wall-time budget (s) of one search, coarse pre-search included.
 DEFAULT_TIME_BUDGET = 120.0
 _GROW = 1.3               # geometric growth of N while no feasible N is known
-_SECANT_TRIES = 3         # unbounded: secant steps that fell short before growing instead
+_SECANT_TRIES = 3         # unbounded: secant steps that fell short before doubling the step
 _STALLS = 2               # bracketed: secant steps that did not halve the bracket before bisecting
 _START = (1.02, 1.06)     # first two N, as multiples of the rigid-body bound
-#: Below this sampling time (s) a search without ``coarse_T`` starts at ``AUTO_COARSE_FACTOR`` times it
-#: (and that search again, down the cascade): the fine search then needs two or three LPs.
-AUTO_COARSE_BELOW = 5e-4
+#: Below this sampling time (s) a search without ``coarse_T`` first searches at a coarser one
+#: (:func:`auto_coarse_T`; that search again, down the cascade): the fine search then needs about two LPs.
+AUTO_COARSE_BELOW = 2.5e-3
+#: Ratio of the sampling times of two levels of the cascade.
 AUTO_COARSE_FACTOR = 10.0
+#: The coarsest sampling time (s) of the cascade.
+AUTO_COARSE_T = 1e-2
+#: A coarse level needs at least this many samples at the rigid-body bound (else no pre-search).
+AUTO_COARSE_SAMPLES = 50
 #: The per-LP time limit of a search grows with N beyond this many samples (``time_limit`` per this many).
 LIMIT_SAMPLES = 10000
 
@@ -63,7 +79,8 @@ class LPRecord:
         Minimal scaled final-state miss (0 when feasible, ``None`` when not solved).
     step : str
         How ``N`` was chosen: ``"start"``, ``"secant"``, ``"grow"``,
-        ``"bisect"`` or ``"check"`` (the secant step landed on ``hi - 1``).
+        ``"gallop"`` (a doubled step, see the module docstring), ``"bisect"``
+        or ``"check"`` (the secant step landed on ``hi - 1``).
     feasible : bool or None
         ``None`` when the LP was not decided.
     wall_time : float
@@ -128,6 +145,11 @@ class MinTimeResult:
     stopped_by : str or None
         ``None`` if the bracket closed to one sample; else the limit that
         stopped the search (``t_min`` is then an upper bound).
+    boundary : tuple
+        ``(t_est, slope)``: where the miss curve of the infeasible LPs reaches
+        zero (s, in ``((N - 1) T, N T]`` when decided) and its slope (miss per
+        second, or ``None``; a coarser level's when this search solved fewer
+        than two infeasible LPs): a finer search starts from them.
     """
 
     t_min: float
@@ -145,6 +167,7 @@ class MinTimeResult:
     undecided: list
     lp: LPResult
     stopped_by: str | None = None
+    boundary: tuple = (math.nan, None)
 
     @property
     def params(self) -> TwoMassParameters:
@@ -193,6 +216,7 @@ class _Search:
     slope: float | None = None                # miss per second measured by a coarse search
     hi: int | None = None                     # smallest feasible N so far
     stalls: int = 0
+    gallops: int = 0                          # feasible steps down from a feasible predicted start
     records: list = field(default_factory=list)
     misses: dict = field(default_factory=dict)   # N -> miss of the infeasible LPs
 
@@ -231,13 +255,17 @@ class _Search:
         return None if root is None else int(math.ceil(root - 1e-9))
 
     def _unbounded_step(self, c: int | None) -> tuple[int, str]:
-        if c is not None and self.stalls < _SECANT_TRIES:
-            N, step = max(self.lo + 1, c), "secant"
-        else:                                             # no model, or the secant steps fell short
+        if c is None:                                     # no model: geometric growth
             N, step = max(self.lo + 1, int(math.ceil(self.lo * _GROW))), "grow"
+        elif self.stalls < _SECANT_TRIES:
+            N, step = max(self.lo + 1, c), "secant"
+        else:                                             # the secant steps fell short: double the step
+            N, step = self.lo + max(1, c - self.lo) * 2 ** (self.stalls - _SECANT_TRIES + 1), "gallop"
         return (self.N_max, "grow") if N > self.N_max else (N, step)
 
     def _bracketed_step(self, c: int | None) -> tuple[int, str]:
+        if c is None and self.slope is not None and self.lo not in self.misses:
+            return max(self.lo + 1, self.hi - 2 ** self.gallops), "gallop"   # predicted start was feasible
         if c is None or c > self.hi or self.stalls >= _STALLS:    # no model, overshoot or creeping
             return (self.lo + self.hi) // 2, "bisect"
         N = min(self.hi - 1, max(self.lo + 1, c))
@@ -254,25 +282,63 @@ class _Search:
         elif self.hi is None or rec.N < self.hi:
             self.lo = max(self.lo, rec.N)
         self.stalls = self._stalls_after(rec.step, width)
+        self.gallops = self.gallops + 1 if (rec.step == "gallop" and rec.feasible) else 0
 
     def _stalls_after(self, step: str, width: int | None) -> int:
         """Secant steps in a row that fell short (unbounded) or did not halve the bracket (bracketed)."""
         if width is None:                                 # was unbounded: count secant steps
-            return self.stalls + 1 if (step == "secant" and self.hi is None) else 0
+            return self.stalls + 1 if (step in ("secant", "gallop") and self.hi is None) else 0
         if step in ("secant", "check"):                   # bracketed: count non-halving steps
             return self.stalls + 1 if 2 * (self.hi - self.lo) > width else 0
         return 0 if step == "bisect" else self.stalls
 
 
+def auto_coarse_T(T: float, t_rigid: float) -> float | None:
+    """Sampling time of the default pre-search of a search at ``T``, or ``None`` for none.
+
+    ``min(AUTO_COARSE_FACTOR T, AUTO_COARSE_T, t_rigid / AUTO_COARSE_SAMPLES)``
+    for ``T`` below :data:`AUTO_COARSE_BELOW`, if that is at least twice
+    ``T`` (a pre-search closer to ``T`` would cost nearly as much as the
+    search it guides). The pre-search itself follows the same rule, so
+    ``T = 0.01 ms`` is preceded by 0.1 ms, 1 ms and 10 ms.
+
+    Parameters
+    ----------
+    T : float
+        Sampling time of the search (s), > 0.
+    t_rigid : float
+        Rigid-body minimum time of the move (s), > 0.
+
+    Returns
+    -------
+    float or None
+        The coarse sampling time (s).
+    """
+    if T >= AUTO_COARSE_BELOW:
+        return None
+    coarse = min(AUTO_COARSE_FACTOR * T, AUTO_COARSE_T, t_rigid / AUTO_COARSE_SAMPLES)
+    return coarse if coarse >= 2 * T else None
+
+
+def _boundary_estimate(misses: dict, T: float, t_min: float, slope: float | None) -> tuple[float, float | None]:
+    """Where a search's miss curve reaches 0, and its slope: ``(t_est, miss per second or None)``.
+
+    The slope is the secant's through the two largest infeasible ``N``
+    (``slope``, a coarser level's, when fewer were solved); the estimate is
+    where the line of that slope through the largest infeasible point reaches
+    zero, at most ``t_min`` (the boundary is proved to lie below it).
+    """
+    pts = sorted(n for n, mv in misses.items() if mv)[-2:]
+    if len(pts) == 2 and misses[pts[0]] > misses[pts[1]]:
+        slope = (misses[pts[0]] - misses[pts[1]]) / ((pts[1] - pts[0]) * T)
+    if not pts or slope is None:
+        return t_min, slope
+    return min(pts[-1] * T + misses[pts[-1]] / slope, t_min), slope
+
+
 def _coarse_start(coarse: MinTimeResult, lo: int, T: float) -> tuple[list, float | None]:
-    """First fine ``N`` and the miss slope (per second) from a coarse search."""
-    cm = {r.N: r.miss for r in coarse.history if r.status == "infeasible"}
-    t_est, slope = coarse.t_min, None
-    root = secant_root(cm)
-    if root is not None:
-        t_est = min(root * coarse.T, coarse.t_min)
-        pts = sorted(n for n, mv in cm.items() if mv)[-2:]
-        slope = (cm[pts[0]] - cm[pts[1]]) / ((pts[1] - pts[0]) * coarse.T)   # miss per second
+    """First fine ``N`` and the miss slope (per second) from a coarse search (:attr:`MinTimeResult.boundary`)."""
+    t_est, slope = coarse.boundary
     return [max(lo + 1, int(math.floor(t_est / T)))], slope
 
 
@@ -372,9 +438,9 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
         Search at this coarser sampling time first, and start the fine
         search at its boundary (with the miss slope it measured): usually
         two fine LPs. The fine result is still proved to one sample.
-        Default: for ``T`` below :data:`AUTO_COARSE_BELOW` (0.5 ms) a cascade
-        of searches at 10 times coarser sampling times, up to 1 ms; ``coarse_T
-        = T`` searches at ``T`` alone.
+        Default: for ``T`` below :data:`AUTO_COARSE_BELOW` (2.5 ms) a cascade
+        of searches at 10 times coarser sampling times, up to 10 ms
+        (:func:`auto_coarse_T`); ``coarse_T = T`` searches at ``T`` alone.
     block : int
         Samples per block of the sparse form (see :func:`solve_profile`).
     time_budget : float
@@ -425,21 +491,21 @@ def _min_time(spec: LPSpec, N_max: int | None, time_budget: float, say, t0: floa
     """:func:`min_time` on a spec (checked arguments): the coarse pre-search, if any, then the search at ``spec.T``.
 
     With ``auto`` and no ``coarse_spec``, a ``T`` below :data:`AUTO_COARSE_BELOW`
-    is searched at ``AUTO_COARSE_FACTOR T`` first (itself by the same rule).
+    is searched at :func:`auto_coarse_T` first (itself by the same rule).
     """
     T = spec.T
     rb = spec.rigid_bound()
     _check_scale(spec, rb.t_min)
     lo = max(1, int(math.floor(rb.t_min / T)))                 # infeasible: below the rigid-body bound
     refuse_too_large(spec, lo + 1)                             # before any coarse search: the fine LPs are larger
-    if auto and coarse_spec is None and T < AUTO_COARSE_BELOW:
-        coarse_spec = spec.at(min(AUTO_COARSE_FACTOR * T, AUTO_COARSE_BELOW * 2))
+    if auto and coarse_spec is None:
+        coarse_T = auto_coarse_T(T, rb.t_min)
+        coarse_spec = None if coarse_T is None else spec.at(coarse_T, check=False)
     N_max = max(lo + 2, int(math.ceil(20 * rb.t_min / T))) if N_max is None else N_max
     start = [max(lo + 1 + i, int(math.ceil(f * rb.t_min / T))) for i, f in enumerate(_START)]
     coarse, slope = None, None
     if coarse_spec is not None:
-        coarse = _min_time(coarse_spec, None, time_budget - (time.perf_counter() - t0), say, time.perf_counter(),
-                           None, auto)
+        coarse = _min_time(coarse_spec, None, time_budget, say, t0, None, auto)     # one budget for all levels
         start, slope = _coarse_start(coarse, lo, T)
     search = _Search(T, lo, N_max, start, slope)
     n_before = coarse.n_solves if coarse else 0
@@ -457,4 +523,5 @@ def _min_time(spec: LPSpec, N_max: int | None, time_budget: float, say, t0: floa
                          x=best.x, n_solves=len(hist) + n_before,
                          solve_time=sum(r.solve_time for r in hist) + (coarse.solve_time if coarse else 0.0),
                          wall_time=time.perf_counter() - t0, lower_bound=rb.t_min, history=hist,
-                         undecided=search.undecided, lp=best, stopped_by=stopped_by)
+                         undecided=search.undecided, lp=best, stopped_by=stopped_by,
+                         boundary=_boundary_estimate(search.misses, T, best.N * T, slope))

@@ -186,7 +186,7 @@ class LPSpec:
             object.__setattr__(self, name, value)
         object.__setattr__(self, "model", m)
 
-    def at(self, T: float, name: str = "T") -> LPSpec:
+    def at(self, T: float, name: str = "T", check: bool = True) -> LPSpec:
         """The same family at another sampling time: ``T`` is checked, the other fields are kept.
 
         Parameters
@@ -195,13 +195,16 @@ class LPSpec:
             Sampling time (s), > 0.
         name : str
             The name of ``T`` in an error message (e.g. ``"coarse_T"``).
+        check : bool
+            ``False`` for a ``T`` the package computed from checked values
+            (the search's default pre-search, :func:`~workbook.partII.lp.search.auto_coarse_T`).
 
         Returns
         -------
         LPSpec
             A copy with ``T`` and its design model (``model``) replaced.
         """
-        T = check_positive(T, name)
+        T = check_positive(T, name) if check else float(T)
         other = copy.copy(self)                       # no __init__: the kept fields are valid already
         if other._plant is None:                      # made with a given model: the plant's matrices now
             object.__setattr__(other, "_plant", continuous_model(self.params, self.design))
