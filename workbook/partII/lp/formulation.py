@@ -14,7 +14,7 @@ import numpy as np
 
 from ...core.errors import ParameterError, ParameterTypeError
 from ...core.validate import check_bool, check_int, check_positive
-from .model import DesignModel
+from .model import DesignModel, predict_states
 
 __all__ = ["LiftedLP", "lifted_lp", "sparse_blocks", "state_scales", "build_problem", "input_floor",
            "substep_times", "positivity_instants", "velocity_floors", "check_eps_velocity"]
@@ -306,34 +306,11 @@ def state_scales(model: DesignModel, N: int) -> np.ndarray:
     p = model.params
     # the rigid-body bang-coast input accelerates for the fraction d / (a + d) = fc / Umax of the time
     # (a = (Umax - fc)/J, d = fc/J); the parameters are validated already, so nothing is re-checked here
-    n_acc = min(N, max(1, int(round(N * p.fc / p.Umax))))
-    ranges = _held_input_ranges(model.Ad, model.Bd, model.x0, ((n_acc, p.Umax - p.fc), (N - n_acc, 0.0)))
-    s = np.maximum(ranges, np.abs(model.x_target))
+    n_acc = max(1, int(round(N * p.fc / p.Umax)))
+    u_ref = np.where(np.arange(N) < n_acc, p.Umax, p.fc)
+    xs = predict_states(model.Ad, model.Bd, u_ref, p.fc, model.x0)
+    s = np.maximum(np.abs(xs).max(axis=1), np.abs(model.x_target))
     return np.where(s > 0, s, 1.0)
-
-
-def _held_input_ranges(Ad, Bd, x0, pieces, chunk: int = 64) -> np.ndarray:
-    """``max |x(k)|`` per state along ``x(k+1) = A x(k) + B w`` with ``w`` held over pieces ``(samples, w)``.
-
-    The states of up to ``chunk`` samples at a time from the powers
-    ``A^j`` and sums ``sum_{l<j} A^l B`` (the model (5) with ``w = u - fc``,
-    as :func:`~workbook.partII.lp.model.predict_states` steps it, to
-    rounding): a few array operations instead of one per sample.
-    """
-    n = len(Bd)
-    K = max(1, min(chunk, sum(length for length, _ in pieces)))
-    P, G = np.empty((K + 1, n, n)), np.empty((K + 1, n))
-    P[0], G[0] = np.eye(n), 0.0
-    for j in range(K):
-        P[j + 1], G[j + 1] = Ad @ P[j], Ad @ G[j] + Bd
-    x = np.asarray(x0, dtype=float)
-    top = np.abs(x)
-    for length, wk in pieces:
-        while length > 0:
-            j = min(K, length)
-            X = P[1:j + 1] @ x + G[1:j + 1] * wk
-            top, x, length = np.maximum(top, np.abs(X).max(axis=0)), X[-1], length - j
-    return top
 
 
 def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps, between: int = 0):

@@ -405,7 +405,8 @@ def min_time(params: TwoMassParameters | None = None, design: str = "nominal", T
     step does not halve the bracket (see the module docstring). The result
     is the same as bisection's (``N`` feasible, ``N - 1`` proved infeasible
     or below the rigid-body bound); it takes fewer LPs (6 instead of 9 at
-    ``T = 1 ms``).
+    ``T = 1 ms`` alone; with the default 10 ms pre-search, 4 small LPs there
+    and 2 at 1 ms).
 
     The arguments that define the LPs make one :class:`~workbook.partII.lp.solvers.LPSpec`,
     checked once (a ``coarse_T`` search uses it at ``coarse_T``,
