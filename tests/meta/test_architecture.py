@@ -73,8 +73,28 @@ def _imports(name: str, path: Path, mods: dict) -> set[str]:
             for a in node.names:
                 sub = f"{target}.{a.name}"
                 found.add(sub if sub in mods else target)
+    found |= _lazy_face_imports(tree, base)
     found.discard(name)
     return {m for m in found if m in mods}
+
+
+def _lazy_face_imports(tree: ast.Module, base: list[str]) -> set[str]:
+    """Modules a lazy package face imports on first use: the keys of its ``_EXPORTS`` table (relative
+    module names) and the names of its ``_SUBMODULES`` (see ``workbook/partII/__init__.py``)."""
+    found = set()
+    for node in tree.body:
+        target = node.targets[0].id if isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name) else ""
+        if target == "_EXPORTS" and isinstance(node.value, ast.Dict):
+            relative = [k.value for k in node.value.keys if isinstance(k, ast.Constant)]
+        elif target == "_SUBMODULES":
+            relative = ["." + c.value for c in ast.walk(node.value)
+                        if isinstance(c, ast.Constant) and isinstance(c.value, str)]
+        else:
+            continue
+        for rel in relative:
+            level = len(rel) - len(rel.lstrip("."))
+            found.add(".".join(base[:len(base) - level + 1] + [rel.lstrip(".")]))
+    return found
 
 
 def _layer(name: str) -> str:
@@ -145,6 +165,7 @@ def test_graph_sees_known_edges(graph):
     assert "workbook.partII" in graph["workbook.viz.figures.figs_partII"] or any(
         d.startswith("workbook.partII.") for d in graph["workbook.viz.figures.figs_partII"])
     assert "workbook.teaching.cli" in graph["workbook.__main__"]
+    assert {"workbook.partII.lp.search", "workbook.partII.exact"} <= graph["workbook.partII"]   # a lazy face
 
 
 def code_lines(source: str) -> int:

@@ -16,23 +16,34 @@ M. Ruderman and M. Iwasaki, IECON 2014. Modules, one concept each:
   PD, PID, bang-bang, sliding mode; metrics (``ControlMetrics``), tuning, comparison rows; the baseline
   study (the baselines tuned per plant against the impulse law)
 - :mod:`~workbook.partI.study_settings`  the settings of the studies (notebooks 06, 07; ``partI_studies``)
+
+The names below are the layer's face; each is imported from its home module when it is first used
+(:func:`~workbook.core.lazy.lazy_face`), so ``from workbook.partI import DampedMass`` does not load the FRF fit's scipy.
 """
-from .linear_axis import (AxisParameters, AxisRun, LinearAxis, PulseModulatedController, case_runs,
-                          controlled_run, crossing_velocity, draw_runs, free_motion, identify_coulomb,
-                          load_linear_axis, rank_runs)
-from .controller import SampledImpulseController
-from .example import (NumericalExample, example_run, format_table, numerical_example, run_numerical_example,
-                      summary_table)
-from .ideal import HybridResult, Impulse, ImpulseLaw, simulate_ideal, stop_ratios
-from .plant import DampedMass, PiecewiseConstantDamping, design_plants, random_damping, sinusoidal_damping
-from .baselines import BangBangController, PDController, PIDController, SlidingModeController
-from .comparison import ComparisonRow, ControlMetrics, control_metrics
-from .frf import NominalModel, estimate_frf, fit_first_order, frf_experiment, random_binary_signal
-from .noise import MeasuredController
-from .pulses import PulseModulator, max_sample_time, orbit_ratio, pulse_heights
-from .study_settings import load_study_settings
-from .rules import (beta_for_cycle_ratio, beta_interval, beta_min, cycle_map_with_threshold,
-                    cycle_ratio, jump_control_i, reach_ratio, velocity_ratio)
+from ..core.lazy import lazy_face as _lazy_face
+
+#: Home module -> its public names, as the import lines of an eager face would list them.
+_EXPORTS = {
+    ".linear_axis": ("AxisParameters", "AxisRun", "LinearAxis", "PulseModulatedController", "case_runs",
+                     "controlled_run", "crossing_velocity", "draw_runs", "free_motion", "identify_coulomb",
+                     "load_linear_axis", "rank_runs"),
+    ".controller": ("SampledImpulseController",),
+    ".example": ("NumericalExample", "example_run", "format_table", "numerical_example", "run_numerical_example",
+                 "summary_table"),
+    ".ideal": ("HybridResult", "Impulse", "ImpulseLaw", "simulate_ideal", "stop_ratios"),
+    ".plant": ("DampedMass", "PiecewiseConstantDamping", "design_plants", "random_damping", "sinusoidal_damping"),
+    ".baselines": ("BangBangController", "PDController", "PIDController", "SlidingModeController"),
+    ".comparison": ("ComparisonRow", "ControlMetrics", "control_metrics"),
+    ".frf": ("NominalModel", "estimate_frf", "fit_first_order", "frf_experiment", "random_binary_signal"),
+    ".noise": ("MeasuredController",),
+    ".pulses": ("PulseModulator", "max_sample_time", "orbit_ratio", "pulse_heights"),
+    ".study_settings": ("load_study_settings",),
+    ".rules": ("beta_for_cycle_ratio", "beta_interval", "beta_min", "cycle_map_with_threshold", "cycle_ratio",
+               "jump_control_i", "reach_ratio", "velocity_ratio"),
+}
+#: The package's own modules and sub-packages (attributes too, imported when first asked for).
+_SUBMODULES = frozenset({"baseline_study", "baselines", "comparison", "controller", "detection", "example", "frf",
+                         "ideal", "linear_axis", "noise", "plant", "pulses", "rules", "sampling", "study_settings"})
 
 __all__ = ["DampedMass", "PiecewiseConstantDamping", "sinusoidal_damping", "random_damping", "design_plants",
            "velocity_ratio",
@@ -46,3 +57,6 @@ __all__ = ["DampedMass", "PiecewiseConstantDamping", "sinusoidal_damping", "rand
            "MeasuredController", "NominalModel", "random_binary_signal", "estimate_frf", "fit_first_order",
            "frf_experiment", "PDController", "PIDController", "BangBangController", "SlidingModeController",
            "ControlMetrics", "ComparisonRow", "control_metrics", "load_study_settings"]
+
+
+__getattr__, __dir__ = _lazy_face(globals(), _EXPORTS, _SUBMODULES)

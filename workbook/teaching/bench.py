@@ -443,9 +443,67 @@ def _lab_rows(repeat: int):
     return rows
 
 
+#: Run in a fresh process: the set-up cell (stdin) in IPython's shell, its CPU time on the last line
+#: (``enable_gui`` a no-op, as for the inline backend in a kernel).
+_SETUP_PROBE = """
+import resource, sys
+from IPython.core.interactiveshell import InteractiveShell
+source = sys.stdin.read()
+
+
+class Shell(InteractiveShell):
+    def enable_gui(self, gui=None):      # the inline backend needs no event loop (as in a kernel)
+        pass
+
+
+shell = Shell.instance()
+usage = resource.getrusage(resource.RUSAGE_SELF)
+before = usage.ru_utime + usage.ru_stime
+result = shell.run_cell(source, store_history=False)
+usage = resource.getrusage(resource.RUSAGE_SELF)
+print("\\nSETUP-CPU", usage.ru_utime + usage.ru_stime - before, int(result.success))
+"""
+
+
+def _setup_cell_rows(repeat: int):
+    """CPU time (user + sys) of each notebook's set-up cell in a fresh process, goal 1 s.
+
+    The set-up cell is the first code cell after the Colab cell (tagged
+    :data:`~workbook.teaching.hosting.CELL_TAG`). It runs in IPython's
+    ``InteractiveShell`` (so ``%matplotlib inline`` works), in the notebook's
+    folder; the CPU time is read just before and after ``run_cell``, so the
+    interpreter's and IPython's start are not counted. Best of ``repeat``
+    processes, at most 3. Skipped when the notebooks are not there (an
+    installed wheel).
+    """
+    import json
+    import subprocess
+    import sys
+    from .book import NOTEBOOK_DIR, list_notebooks
+    from .hosting import CELL_TAG
+    if not NOTEBOOK_DIR.is_dir():
+        return [("Set-up cell CPU of each notebook", float("nan"), None,
+                 "skipped: no notebooks folder (an installed package)")]
+    runs, rows = min(max(repeat, 1), 3), []
+    for path in list_notebooks():
+        code = [c for c in json.loads(path.read_text(encoding="utf-8"))["cells"]
+                if c["cell_type"] == "code" and CELL_TAG not in c.get("metadata", {}).get("tags", [])]
+        best, note = float("inf"), f"CPU time (user + sys) of the cell alone, fresh IPython shell, best of {runs}"
+        for _ in range(runs):
+            out = subprocess.run([sys.executable, "-c", _SETUP_PROBE], input="".join(code[0]["source"]),
+                                 capture_output=True, text=True, cwd=path.parent, timeout=600).stdout
+            last = (out.strip().splitlines() or ["no output"])[-1]
+            if not last.startswith("SETUP-CPU") or not last.endswith(" 1"):
+                best, note = float("nan"), f"the cell failed: {last[:80]}"
+                break
+            best = min(best, float(last.split()[1]))
+        rows.append((f"Set-up cell CPU, notebook {path.stem}", best, 1.0, note))
+    return rows
+
+
 SECTIONS: list[Callable[[int], list]] = [_reference_rows, _partI_rows, _explorer_rows, _explorer_partII_rows,
                                          _partII_rows, _sample_time_rows,
-                                         _stickslip_rows, _lab_rows]
+                                         _stickslip_rows, _lab_rows, _setup_cell_rows]
 
 
 def _shown(sec: float) -> str:

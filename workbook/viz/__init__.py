@@ -11,20 +11,33 @@ It may import the core and both papers' subpackages; nothing below it imports it
   PNG figure); their runs come from the science layers
 
 The names below are the layer's face; each object has its one home module.
+
+Each name is imported from its home module when it is first used (:func:`~workbook.core.lazy.lazy_face`), so
+``from workbook.viz import PartIExplorer`` loads that explorer, not the 3-D scenes or the other explorers.
 """
-from .scenes.clip_registry import CLIPS, export_clips
-from .scenes.clips import MODES, Clip, display_mode, show
-from .explorers.explorer_free_motion import FreeMotionExplorer
-from .explorers.explorer_partI import PartIExplorer
-from .explorers.explorer_partII import PartIIExplorer
-from .scenes.meshcat_server import ENV_VAR, MeshcatServer, get_server, server_processes, shutdown_server
-from .figures.response import ResponsePlot, plot_response
-from .scenes.scene_linear_axis import linear_axis_clip, linear_axis_scene
-from .scenes.scene_partI import partI_clip, partI_scene
-from .scenes.scene_partII import partII_clip, partII_scene
-from .figures.style import COLORS, STYLE, new_figure
+from ..core.lazy import lazy_face as _lazy_face
+
+#: Home module -> its public names, as the import lines of an eager face would list them.
+_EXPORTS = {
+    ".scenes.clip_registry": ("CLIPS", "export_clips"),
+    ".scenes.clips": ("MODES", "Clip", "display_mode", "show"),
+    ".explorers.explorer_free_motion": ("FreeMotionExplorer",),
+    ".explorers.explorer_partI": ("PartIExplorer",),
+    ".explorers.explorer_partII": ("PartIIExplorer",),
+    ".scenes.meshcat_server": ("ENV_VAR", "MeshcatServer", "get_server", "server_processes", "shutdown_server"),
+    ".figures.response": ("ResponsePlot", "plot_response"),
+    ".scenes.scene_linear_axis": ("linear_axis_clip", "linear_axis_scene"),
+    ".scenes.scene_partI": ("partI_clip", "partI_scene"),
+    ".scenes.scene_partII": ("partII_clip", "partII_scene"),
+    ".figures.style": ("COLORS", "STYLE", "new_figure"),
+}
+#: The package's own modules and sub-packages (attributes too, imported when first asked for).
+_SUBMODULES = frozenset({"explorers", "figures", "scenes"})
 
 __all__ = ["CLIPS", "export_clips", "Clip", "display_mode", "show", "FreeMotionExplorer", "PartIExplorer",
            "PartIIExplorer", "MODES", "ENV_VAR", "MeshcatServer", "get_server", "server_processes", "shutdown_server", "ResponsePlot", "plot_response",
            "linear_axis_clip", "linear_axis_scene", "partI_clip", "partI_scene", "partII_clip",
            "partII_scene", "COLORS", "STYLE", "new_figure"]
+
+
+__getattr__, __dir__ = _lazy_face(globals(), _EXPORTS, _SUBMODULES)

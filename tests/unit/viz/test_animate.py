@@ -12,6 +12,7 @@ import pytest
 import umsgpack
 
 import workbook.viz as animate
+from workbook.viz.scenes import meshcat_server
 from workbook.partI import numerical_example
 from workbook.partI import SampledImpulseController, simulate_ideal
 from workbook.core import simulate_sampled
@@ -109,7 +110,7 @@ def test_context_manager_kills_server_and_live_matches_static(example_results):
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc")
 def test_scenes_share_one_process_and_each_page_holds_its_own_objects():
     """Two scenes of one server: two pages on 127.0.0.1, each with its own object only, one process."""
-    geometry = animate.scenes.meshcat_server.import_meshcat().geometry
+    geometry = meshcat_server.import_meshcat().geometry
     with animate.MeshcatServer() as server:
         other = server.scene()
         assert other.pid == server.pid and other.web_url != server.web_url

@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ...core.errors import SimulationError
 
@@ -53,6 +52,7 @@ def _values(fun, xs) -> list:
 def _brent(f, a: float, b: float, xtol: float, what: str) -> float:
     """Brent's method on a bracket already checked for a sign change (the simulator's inner loop: no re-check);
     a failure to converge is a :class:`SimulationError` naming the step, not a scipy traceback."""
+    from scipy.optimize import brentq      # imported at the first event located, not with the plant
     try:
         return brentq(f, a, b, xtol=xtol, rtol=8.9e-16)
     except (RuntimeError, ValueError) as exc:

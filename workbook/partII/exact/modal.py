@@ -35,13 +35,32 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 __all__ = ["ModalFlow", "ExpmFlow"]
 
 #: ``|z|`` below which ``phi2(z)`` is summed as a series (9 terms: error < 1e-17).
 _SMALL_Z = 0.05
 _PHI2_SERIES = [1.0 / math.factorial(j + 2) for j in range(9)][::-1]   # Horner order
+
+
+def expm(a):
+    """The matrix exponential, :func:`scipy.linalg.expm` itself, imported at the first call.
+
+    Only the fallback flow (:class:`ExpmFlow`) needs it, so building a plant does not load
+    ``scipy.linalg``; the name is the module's so that a test can replace it.
+
+    Parameters
+    ----------
+    a : ndarray, shape (..., n, n)
+        A matrix or a stack of matrices.
+
+    Returns
+    -------
+    ndarray
+        The exponential of each matrix.
+    """
+    from scipy.linalg import expm as scipy_expm
+    return scipy_expm(a)
 
 
 def _phi2_series(z):

@@ -12,8 +12,8 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
+from ...core.roots import bracketed_root
 from ...partII import (FAST_SOLVERS, decimate, design_model, discretize, fc_sensitivity, lifted_lp, load_two_mass,
                        min_time, papwc_pulse, perturbed_plant, predict_states, rigid_body_min_time,
                        rigid_pulse_displacement, sensitivity_matrices_paper, simulate_stickslip, stiffness_sweep,
@@ -149,7 +149,8 @@ def _ex_9_4(answer):
     """Umax (N m) for which the small manoeuvre's rigid-body bound is 0.2 s."""
 
     p = _params()
-    ref = brentq(lambda U: rigid_body_min_time(p.J1 + p.J2, U, p.fc, 0.05).t_min - 0.2, 1.01 * p.fc, 100 * p.Umax)
+    ref = bracketed_root(lambda U: rigid_body_min_time(p.J1 + p.J2, U, p.fc, 0.05).t_min - 0.2, 1.01 * p.fc,
+                         100 * p.Umax, what="Umax of a 0.2 s rigid-body bound")
     return grade_number("9.4", answer, ref, "N m", "notebook 08, eq. (R1): solve the bound for the "
                         "acceleration, then for the torque", rel_correct=2e-3)
 
