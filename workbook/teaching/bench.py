@@ -170,6 +170,7 @@ def _partII_rows(repeat: int):
         rows.append((f"Part II min-time search T=0.1 ms, {label}", t, 2.0 if solvers == DEFAULT_SOLVERS else None,
                      f"N={r[0].N}, {r[0].n_solves} LPs ({len(fine)} at 0.1 ms, decided by "
                      f"{'/'.join(deciders)}){und}"))
+    rows.append(_search_overhead_row(p, repeat))
     from ..partII import SPARSE_BLOCK
     forms = (("lifted", 1, "lifted form (4)-(7)"), ("sparse", SPARSE_BLOCK, f"sparse form, block {SPARSE_BLOCK}"),
              ("sparse", 1, "sparse form, block 1"))
@@ -189,6 +190,32 @@ def _partII_rows(repeat: int):
                              f"solve lifted/sparse = {lift[0] / s[0]:.1f}x{' (goal >= 20x)' if goal else ''}; "
                              f"build + solve {s[1] * 1e3:.0f} ms, {lift[1] / s[1]:.1f}x"))
     return rows
+
+
+def _search_overhead_row(p, repeat: int):
+    """The warm default search at T = 1 ms against one bare Clarabel solve of its final LP (goal: at most 3x).
+
+    "Bare": Clarabel's set-up and solve of the final LP's data, already
+    built (:func:`~workbook.partII.lp.conic.conic_form`); interleaved, best of
+    ``max(5, repeat)``.
+    """
+    import clarabel
+    from ..partII import min_time
+    from ..partII.lp.conic import conic_form
+    from ..partII.lp.solvers import LPSpec
+    res = min_time(p)
+    f = conic_form(LPSpec(p), res.N)
+
+    def bare():
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        cones = [clarabel.ZeroConeT(f["n_zero"]), clarabel.NonnegativeConeT(f["n_nonneg"])]
+        clarabel.DefaultSolver(f["P"], f["q"], f["A"], f["b"], cones, settings).solve()
+    best = _interleaved_best({"search": lambda: min_time(p), "bare": bare}, max(5, repeat))
+    fine = len(res.history)
+    return ("Part II search overhead T=1 ms: warm default search", best["search"], 3 * best["bare"],
+            f"one bare Clarabel solve of its final LP (N={res.N}) {best['bare'] * 1e3:.1f} ms: factor "
+            f"{best['search'] / best['bare']:.2f} (goal <= 3); {fine} LPs at 1 ms, {res.n_solves - fine} at 10 ms")
 
 
 def _sample_time_rows(repeat: int):
@@ -384,10 +411,45 @@ def _peer_rows(repeat: int):
                 best[name] = min(best[name], time.perf_counter() - t0)
     rows.append(("Peers: cold process, python -m workbook lp (T = 1 ms)", best["workbook"], 0.6 * best["peer"],
                  f"linprog script {best['peer']:.2f} s: ratio {best['workbook'] / best['peer']:.2f} (goal <= 0.6)"))
+    return rows + _casadi_rows(p, nominal, best["workbook"], repeat)
+
+
+def _casadi_rows(p, nominal, cold_workbook: float, repeat: int):
+    """The search next to the free-final-time CasADi + IPOPT peer (:mod:`~workbook.teaching.peers_casadi`).
+
+    Warm: our search on ``N`` and our continuous minimum time (the same
+    problem as the peer's: ``N`` samples of a free length) against
+    ``casadi_min_time`` at the same ``N``; cold: ``python -m workbook lp``
+    (measured by the caller) against the peer's script. Only where CasADi is
+    installed (it is not a dependency).
+    """
     import importlib.util
-    casadi = importlib.util.find_spec("casadi") is not None
-    rows.append(("Peers: CasADi", float("nan"), None, "installed, but no CasADi peer is written yet" if casadi
-                 else "not installed (not a dependency): not compared"))
+    if importlib.util.find_spec("casadi") is None:
+        return [("Peers: CasADi", float("nan"), None, "not installed (not a dependency): not compared")]
+    import subprocess
+    import sys
+    from ..partII import continuous_min_time, min_time
+    from .peers_casadi import casadi_min_time
+    out = {}
+    best = _interleaved_best({"search": lambda: min_time(p),
+                              "continuous": lambda: out.__setitem__("ours", continuous_min_time(p)),
+                              "casadi": lambda: out.__setitem__("peer", casadi_min_time(p, N=nominal.N))},
+                             max(1, min(repeat, 3)))
+    ours, peer = out["ours"], out["peer"]
+    rows = [("Peers: warm search T=1 ms vs CasADi + IPOPT (free t_f, same N)", best["search"], None,
+             f"CasADi {best['casadi']:.3f} s ({peer.iterations} IPOPT iterations): {best['casadi'] / best['search']:.1f}x "
+             f"faster; t_min {nominal.t_min:.4f} s vs its t_f {peer.t_f:.7f} s"),
+            ("Peers: warm continuous minimum time vs CasADi + IPOPT", best["continuous"], None,
+             f"CasADi {best['casadi']:.3f} s: {best['casadi'] / best['continuous']:.1f}x; t* {ours.t_f:.7f} s vs "
+             f"t_f {peer.t_f:.7f} s ({peer.t_f - ours.t_f:+.1e} s)")]
+    cold = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", casadi_min_time(p, N=nominal.N, source=True)], check=True,
+                       capture_output=True, timeout=600)
+        cold = min(cold, time.perf_counter() - t0)
+    rows.append(("Peers: cold process, python -m workbook lp vs the CasADi script", cold_workbook, None,
+                 f"CasADi script {cold:.2f} s: ratio {cold_workbook / cold:.2f}"))
     return rows
 
 
