@@ -440,8 +440,8 @@ def _casadi_rows(p, nominal, cold_workbook: float, repeat: int):
              f"CasADi {best['casadi']:.3f} s ({peer.iterations} IPOPT iterations): {best['casadi'] / best['search']:.1f}x "
              f"faster; t_min {nominal.t_min:.4f} s vs its t_f {peer.t_f:.7f} s"),
             ("Peers: warm continuous minimum time vs CasADi + IPOPT", best["continuous"], None,
-             f"CasADi {best['casadi']:.3f} s: {best['casadi'] / best['continuous']:.1f}x; t* {ours.t_f:.7f} s vs "
-             f"t_f {peer.t_f:.7f} s ({peer.t_f - ours.t_f:+.1e} s)")]
+             f"CasADi {best['casadi']:.3f} s: {best['casadi'] / best['continuous']:.1f}x; t* {ours.t_min:.7f} s vs "
+             f"t_f {peer.t_f:.7f} s ({peer.t_f - ours.t_min:+.1e} s)")]
     cold = float("inf")
     for _ in range(3):
         t0 = time.perf_counter()
