@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..core.errors import ParameterError
 from ..core.plant import Plant
@@ -344,6 +343,7 @@ def fit_first_order(f, H, band=(0.1, 50.0), coherence=None, dt: float | None = N
         r = np.log(model_frf(fs, math.exp(p[0]), math.exp(p[1]), dt) / Hs)
         return np.r_[r.real * ws, r.imag * ws]
 
+    from scipy.optimize import least_squares     # imported here: not needed to import the module
     sol = least_squares(resid, [math.log(d0), math.log(b0)], method="lm")
     d, b = math.exp(sol.x[0]), math.exp(sol.x[1])
     err = np.log(model_frf(fs, d, b, dt) / Hs)

@@ -468,6 +468,19 @@ def _emulator_process(bench: str):
     return proc, port
 
 
+def _stop_process(proc, sig, rows: list) -> None:
+    """End a child process with ``sig`` (Ctrl-C for the emulator); killed, and said in a row, after 10 s."""
+    import subprocess
+    proc.send_signal(sig)
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=10)
+        rows.append(("Lab: emulator process", float("nan"), None,
+                     f"did not end within 10 s of signal {sig}: killed (exit code {proc.returncode})"))
+
+
 def _lab_rows(repeat: int):
     """The real-time loop: period jitter and overruns at 200 Hz and 1 kHz (2 s each), virtual and over a pty."""
     import os
@@ -492,8 +505,7 @@ def _lab_rows(repeat: int):
                 with SerialDevice(port, info) as dev:
                     row("serial, emulator process", timing_run(dev, dt), dt)
         finally:
-            proc.send_signal(signal.SIGINT)
-            proc.wait(timeout=10)
+            _stop_process(proc, signal.SIGINT, rows)
     from ..lab.export_c import find_compiler, time_per_call
     if find_compiler() is None:
         rows.append(("C export: per call", float("nan"), None, "no C compiler on this machine"))
