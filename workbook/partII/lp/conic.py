@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from .formulation import input_floor, sparse_blocks, state_scales, velocity_floors
+from .formulation import block_triplets, input_floor, state_scales, velocity_floors
 
 __all__ = ["conic_form", "solve_conic"]
 
@@ -58,7 +58,7 @@ def conic_form(spec, N: int):
     model, p = spec.model, spec.params
     eps = velocity_floors(spec.eps_velocity, model.T, N, spec.between)
     S = state_scales(model, N)
-    D, d, V, w, nb = sparse_blocks(model, N, spec.block, S, eps, spec.between)
+    D, d, V, w, nb, _ = block_triplets(model, N, spec.block, S, eps, spec.between)
     n = len(model.Bd)
     nX = n * (nb + 1)
     nz = nX + N + n + 1
@@ -67,31 +67,31 @@ def conic_form(spec, N: int):
     rows, cols, vals, rhs = [], [], [], []
     r0 = 0
 
-    def place(parts, b_rows):                          # the next rows: sparse blocks M at their columns c0
+    def place(parts, b_rows):                          # the next rows: triplets (r, c, v) from column c0
         nonlocal r0
-        for M, c0 in parts:
-            M = sp.coo_matrix(M)
-            rows.append(M.row + r0)
-            cols.append(M.col + c0)
-            vals.append(M.data)
+        for (r, c, v), c0 in parts:
+            rows.append(r + r0)
+            cols.append(c + c0)
+            vals.append(v)
         rhs.append(np.asarray(b_rows, dtype=float))
         r0 += len(rhs[-1])
 
-    eye_n, eye_N = sp.identity(n, format="coo"), sp.identity(N, format="coo")
-    m_col = sp.coo_matrix((np.ones(n), (np.arange(n), np.zeros(n, dtype=int))), shape=(n, 1))
+    def eye(k, sign=1.0):                              # the k x k identity (times sign) as triplets
+        i = np.arange(k)
+        return i, i, np.full(k, sign)
+
     xt = model.x_target / S
     place([(D, 0)], d)                                 # zero cone: the dynamics (5) by block,
-    place([(eye_n, 0)], model.x0 / S)                  # and x(1)
+    place([(eye(n), 0)], model.x0 / S)                 # and x(1)
     n_zero = r0
-    place([(eye_N, nX)], np.ones(N))                   # (8): v <= 1, v >= its floor
-    place([(-eye_N, nX)], np.full(N, -input_floor(1.0, spec.braking)))
-    place([(eye_n, n * nb), (-eye_n, it)], xt)         # (6) relaxed: |X_end - x_t / S| <= t <= m
-    place([(-eye_n, n * nb), (-eye_n, it)], -xt)
-    place([(eye_n, it), (-m_col, im)], np.zeros(n))
-    place([(sp.coo_matrix(([-1.0], ([0], [0])), shape=(1, 1)), nX)],
-          [-(p.fs + spec.eps_torque) / p.Umax])         # (7), row 1: u(1) >= fs
+    place([(eye(N), nX)], np.ones(N))                  # (8): v <= 1, v >= its floor
+    place([(eye(N, -1.0), nX)], np.full(N, -input_floor(1.0, spec.braking)))
+    place([(eye(n), n * nb), (eye(n, -1.0), it)], xt)  # (6) relaxed: |X_end - x_t / S| <= t <= m
+    place([(eye(n, -1.0), n * nb), (eye(n, -1.0), it)], -xt)
+    place([(eye(n), it), ((np.arange(n), np.zeros(n, dtype=int), np.full(n, -1.0)), im)], np.zeros(n))
+    place([(eye(1, -1.0), nX)], [-(p.fs + spec.eps_torque) / p.Umax])   # (7), row 1: u(1) >= fs
     if V is not None:                                  # (7), rows 2..N, then the rows between samples
-        place([(-V, 0)], -w)
+        place([((V[0], V[1], -V[2]), 0)], -w)
     A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(r0, nz))
     A.sort_indices()
     b = np.concatenate(rhs)

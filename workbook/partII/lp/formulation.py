@@ -349,6 +349,26 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps, be
         ``(D, d, V, w, nb)`` as above (``V`` is ``None`` if there are no velocity rows).
     """
     import scipy.sparse as sp
+    D, d, V, w, nb, rows = block_triplets(model, N, block, S, eps, between)
+    n_cols = len(model.Bd) * (nb + 1) + N
+    Dm = sp.csr_matrix((D[2], (D[0], D[1])), shape=(len(d), n_cols))
+    Vm = sp.csr_matrix((V[2], (V[0], V[1])), shape=(rows, n_cols)) if V is not None else None
+    return Dm, d, Vm, w, nb
+
+
+def block_triplets(model: DesignModel, N: int, block: int, S: np.ndarray, eps, between: int = 0):
+    """:func:`sparse_blocks` as coordinate triplets: ``(D, d, V, w, nb, rows)``.
+
+    ``D`` and ``V`` are ``(row, column, value)`` arrays (``V`` is ``None``
+    without velocity rows; ``rows`` is their number); the arguments are
+    :func:`sparse_blocks`'s. :mod:`~workbook.partII.lp.conic` assembles its
+    matrix from them directly.
+
+    Returns
+    -------
+    tuple
+        ``(D, d, V, w, nb, rows)``.
+    """
     p = model.params
     Ad, Bd, c = model.Ad, model.Bd, model.i_vel
     n = len(Bd)
@@ -414,15 +434,15 @@ def sparse_blocks(model: DesignModel, N: int, block: int, S: np.ndarray, eps, be
     blocks(np.array([nb - 1]), L_last, L_last - 1, (nb - 1) * M, (nb - 1) * M * between)
     row_v, row_b = (nb - 1) * M + L_last - 1, N * between
     cat = np.concatenate
-    Dm = sp.csr_matrix((cat(D[2]), (cat(D[0]), cat(D[1]))), shape=(n * nb, nX + N))
     if row_b:                                              # the rows between samples follow eq. (7)'s
         V[0].extend(r + row_v for r in Vb[0])
         V[1].extend(Vb[1])
         V[2].extend(Vb[2])
         w.extend(wb)
     rows = row_v + row_b
-    Vm = sp.csr_matrix((cat(V[2]), (cat(V[0]), cat(V[1]))), shape=(rows, nX + N)) if rows else None
-    return Dm, cat(d), Vm, (cat(w) if w else np.zeros(0)), nb
+    Dt = tuple(cat(x) for x in D)
+    Vt = tuple(cat(x) for x in V) if rows else None
+    return Dt, cat(d), Vt, (cat(w) if w else np.zeros(0)), nb, rows
 
 
 def build_problem(spec, N: int):
