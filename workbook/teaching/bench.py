@@ -12,7 +12,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["best_of", "median_of", "run", "SECTIONS"]
+__all__ = ["best_of", "median_of", "interleaved_best", "run", "SECTIONS"]
 
 
 def best_of(func: Callable[[], object], repeat: int) -> float:
@@ -211,7 +211,7 @@ def _search_overhead_row(p, repeat: int):
         settings.verbose = False
         cones = [clarabel.ZeroConeT(f["n_zero"]), clarabel.NonnegativeConeT(f["n_nonneg"])]
         clarabel.DefaultSolver(f["P"], f["q"], f["A"], f["b"], cones, settings).solve()
-    best = _interleaved_best({"search": lambda: min_time(p), "bare": bare}, max(5, repeat))
+    best = interleaved_best({"search": lambda: min_time(p), "bare": bare}, max(5, repeat))
     fine = len(res.history)
     return ("Part II search overhead T=1 ms: warm default search", best["search"], 3 * best["bare"],
             f"one bare Clarabel solve of its final LP (N={res.N}) {best['bare'] * 1e3:.1f} ms: factor "
@@ -310,7 +310,7 @@ def _stickslip_rows(repeat: int):
     return rows
 
 
-def _interleaved_best(funcs: dict, repeat: int) -> dict:
+def interleaved_best(funcs: dict, repeat: int) -> dict:
     """Best wall-clock time of each function, called in turn ``repeat`` times (both sides see the same load).
 
     Parameters
@@ -334,126 +334,6 @@ def _interleaved_best(funcs: dict, repeat: int) -> dict:
     return best
 
 
-def _partI_peer_rows(repeat: int):
-    """Part I exact hybrid simulation (Fig. 6) vs ``solve_ivp`` with impulse events, interleaved, best of ``repeat``.
-
-    The peer (:func:`~workbook.teaching.peers.partI_hybrid_peer`) at
-    ``rtol = 1e-10``, ``atol = 1e-12``: DOP853 per alpha, and RK45
-    (``solve_ivp``'s default method) for the first alpha; the note gives the
-    largest differences of the impulse times and of the final state.
-    """
-    from ..partI import numerical_example, simulate_ideal
-    from .peers import partI_hybrid_peer
-    ex = numerical_example()
-    rows = []
-    for alpha, method in [(a, "DOP853") for a in ex.alphas] + [(ex.alphas[0], "RK45")]:
-        law = ex.law(alpha, "ideal")
-        best = _interleaved_best({"ours": lambda: simulate_ideal(ex.plant, law, ex.x0, ex.t_final),
-                                  "peer": lambda: partI_hybrid_peer(ex, alpha, method=method)}, max(3, repeat))
-        exact, peer = simulate_ideal(ex.plant, law, ex.x0, ex.t_final), partI_hybrid_peer(ex, alpha, method=method)
-        times = np.array([e.t for e in exact.events])
-        dt = np.abs(peer.t - times).max() if len(peer.t) == len(times) else float("inf")
-        dx = np.abs(peer.final_state - exact.evaluate(ex.t_final)).max()
-        which = "" if method == "DOP853" else f" ({method})"
-        rows.append((f"Peers: Part I exact hybrid simulation, Fig. 6, alpha={alpha}{which}", best["ours"], None,
-                     f"solve_ivp {method} with events (rtol 1e-10, atol 1e-12; {peer.n_solves} calls) "
-                     f"{best['peer'] * 1e3:.0f} ms: {best['peer'] / best['ours']:.0f}x faster; "
-                     f"{len(peer.t)}/{len(times)} impulses, times within {dt:.1e} s, final states within {dx:.1e}"))
-    return rows
-
-
-def _peer_rows(repeat: int):
-    """The workbook next to what a user would write instead (:mod:`workbook.teaching.peers`), in one run.
-
-    Part I's exact hybrid simulation of the impulse law vs ``solve_ivp`` with
-    terminal events, restarted at every impulse and step of ``D(t)``
-    (:func:`_partI_peer_rows`, impulses and final states compared); exact
-    stick-slip simulation vs ``solve_ivp`` (DOP853, restarted at every hold
-    and mode change) on the same profiles, final states compared; the
-    warm minimum-time search vs ``linprog`` (HiGHS interior point) with plain
-    bisection, minimum ``N`` compared; and whole processes, cold:
-    ``python -m workbook lp`` vs the ``linprog`` script (interleaved, best of
-    ``repeat``; goal: at most 0.6 times the script's time).
-    """
-    import subprocess
-    import sys
-    import tempfile
-    from pathlib import Path
-    from ..partII import decimate, load_two_mass, min_time, simulate_stickslip
-    from .peers import linprog_min_time, stickslip_solve_ivp
-    p = load_two_mass()
-    nominal = min_time(p)
-    rows = _partI_peer_rows(repeat)
-    for label, u, T, plant in (("1 ms profile, nominal plant", nominal.u, 1e-3, p.plant()),
-                               ("5 ms export, +2 % k", decimate(nominal.u, 5), 5e-3, p.plant(k=1.02 * p.k))):
-        t_f = len(u) * T + 0.5
-        ours = best_of(lambda: simulate_stickslip(plant, u, T, t_final=t_f), repeat)
-        peer = best_of(lambda: stickslip_solve_ivp(plant, u, T, t_final=t_f), max(1, repeat // 2))
-        diff = np.abs(stickslip_solve_ivp(plant, u, T, t_final=t_f)
-                      - simulate_stickslip(plant, u, T, t_final=t_f).final_state).max()
-        rows.append((f"Peers: exact stick-slip, {label}", ours, None,
-                     f"solve_ivp DOP853 {peer * 1e3:.0f} ms: {peer / ours:.1f}x faster; final states within {diff:.1e}"))
-    n = [None]
-    ours = best_of(lambda: min_time(p), repeat)
-    peer = best_of(lambda: n.__setitem__(0, linprog_min_time(p)), 1)
-    rows.append(("Peers: warm min-time search T=1 ms", ours, None,
-                 f"linprog (HiGHS ipm) + bisection {peer:.2f} s: {peer / ours:.1f}x faster; N {nominal.N} vs {n[0]}"))
-    with tempfile.TemporaryDirectory() as tmp:
-        script = Path(tmp) / "linprog_peer.py"
-        script.write_text(linprog_min_time(p, source=True), encoding="utf-8")
-        cmds = {"workbook": [sys.executable, "-m", "workbook", "lp", "--out", str(Path(tmp) / "u.csv")],
-                "peer": [sys.executable, str(script)]}
-        best = {k: float("inf") for k in cmds}
-        for _ in range(max(3, repeat)):
-            for name, cmd in cmds.items():          # interleaved: both see the same load
-                t0 = time.perf_counter()
-                subprocess.run(cmd, check=True, capture_output=True, timeout=600)
-                best[name] = min(best[name], time.perf_counter() - t0)
-    rows.append(("Peers: cold process, python -m workbook lp (T = 1 ms)", best["workbook"], 0.6 * best["peer"],
-                 f"linprog script {best['peer']:.2f} s: ratio {best['workbook'] / best['peer']:.2f} (goal <= 0.6)"))
-    return rows + _casadi_rows(p, nominal, best["workbook"], repeat)
-
-
-def _casadi_rows(p, nominal, cold_workbook: float, repeat: int):
-    """The search next to the free-final-time CasADi + IPOPT peer (:mod:`~workbook.teaching.peers_casadi`).
-
-    Warm: our search on ``N`` and our continuous minimum time (the same
-    problem as the peer's: ``N`` samples of a free length) against
-    ``casadi_min_time`` at the same ``N``; cold: ``python -m workbook lp``
-    (measured by the caller) against the peer's script. Only where CasADi is
-    installed (it is not a dependency).
-    """
-    import importlib.util
-    if importlib.util.find_spec("casadi") is None:
-        return [("Peers: CasADi", float("nan"), None, "not installed (not a dependency): not compared")]
-    import subprocess
-    import sys
-    from ..partII import continuous_min_time, min_time
-    from .peers_casadi import casadi_min_time
-    out = {}
-    best = _interleaved_best({"search": lambda: min_time(p),
-                              "continuous": lambda: out.__setitem__("ours", continuous_min_time(p)),
-                              "casadi": lambda: out.__setitem__("peer", casadi_min_time(p, N=nominal.N))},
-                             max(1, min(repeat, 3)))
-    ours, peer = out["ours"], out["peer"]
-    rows = [("Peers: warm search T=1 ms vs CasADi + IPOPT (free t_f, same N)", best["search"], None,
-             f"CasADi {best['casadi']:.3f} s ({peer.iterations} IPOPT iterations): {best['casadi'] / best['search']:.1f}x "
-             f"faster; t_min {nominal.t_min:.4f} s vs its t_f {peer.t_f:.7f} s"),
-            ("Peers: warm continuous minimum time vs CasADi + IPOPT", best["continuous"], None,
-             f"CasADi {best['casadi']:.3f} s: {best['casadi'] / best['continuous']:.1f}x; t* {ours.t_min:.7f} s vs "
-             f"t_f {peer.t_f:.7f} s ({peer.t_f - ours.t_min:+.1e} s)")]
-    cold = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", casadi_min_time(p, N=nominal.N, source=True)], check=True,
-                       capture_output=True, timeout=600)
-        cold = min(cold, time.perf_counter() - t0)
-    rows.append(("Peers: cold process, python -m workbook lp vs the CasADi script", cold_workbook, None,
-                 f"CasADi script {cold:.2f} s: ratio {cold_workbook / cold:.2f}"))
-    return rows
-
-
-#: Sections in print order; later parts append theirs.
 def _emulator_process(bench: str):
     """``python -m workbook emulate`` in its own process: ``(process, port)``."""
     import subprocess
@@ -587,17 +467,18 @@ def _shown(sec: float) -> str:
     return f"{sec * 1e6:8.1f} us" if sec >= 1e-7 else f"{sec * 1e9:8.1f} ns"
 
 
-def run(quick: bool = False, peers: bool = False, lab: bool = False) -> list:
-    """Run every section, print the table and return the rows.
+def run(quick: bool = False, lab: bool = False, sections=None) -> list:
+    """Run the sections, print the table and return the rows.
 
     Parameters
     ----------
     quick : bool
         One repetition per row instead of five.
-    peers : bool
-        Only the comparison with what a user would write instead (:func:`_peer_rows`).
     lab : bool
         Only the bench: the real-time loop's timing and the exported C (:func:`_lab_rows`).
+    sections : list of callable, optional
+        Other sections instead (``python -m workbook bench --peers`` passes
+        :func:`~workbook.teaching.bench_peers.peer_rows`); default :data:`SECTIONS`.
 
     Returns
     -------
@@ -607,7 +488,7 @@ def run(quick: bool = False, peers: bool = False, lab: bool = False) -> list:
     repeat = 1 if quick else 5
     rows = []
     print(f"{'benchmark':64s} {'time':>10s} {'goal':>9s}  note")
-    for section in ([_peer_rows] if peers else [_lab_rows] if lab else SECTIONS):
+    for section in (sections if sections is not None else [_lab_rows] if lab else SECTIONS):
         for name, sec, goal, note in section(repeat):
             rows.append((name, sec, goal, note))
             goal_s = "-" if goal is None else f"<= {goal * 1e3:.0f} ms" if goal < 1 else f"<= {goal:g} s"

@@ -135,7 +135,8 @@ def _cmd_bench(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
     from .bench import run
-    run(quick=args.quick, peers=args.peers, lab=args.lab)
+    from .bench_peers import peer_rows
+    run(quick=args.quick, lab=args.lab, sections=[peer_rows] if args.peers else None)
     return 0
 
 
