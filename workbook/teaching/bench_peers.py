@@ -92,56 +92,52 @@ def peer_rows(repeat: int):
     peer = best_of(lambda: n.__setitem__(0, linprog_min_time(p)), 1)
     rows.append(("Peers: warm min-time search T=1 ms", ours, None,
                  f"linprog (HiGHS ipm) + bisection {peer:.2f} s: {peer / ours:.1f}x faster; N {nominal.N} vs {n[0]}"))
+    import importlib.util
+    casadi = importlib.util.find_spec("casadi") is not None
     with tempfile.TemporaryDirectory() as tmp:
-        script = Path(tmp) / "linprog_peer.py"
-        script.write_text(linprog_min_time(p, source=True), encoding="utf-8")
-        cmds = {"workbook": [sys.executable, "-m", "workbook", "lp", "--out", str(Path(tmp) / "u.csv")],
-                "peer": [sys.executable, str(script)]}
+        scripts = {"peer": linprog_min_time(p, source=True)}
+        if casadi:
+            from .peers_casadi import casadi_min_time
+            scripts["casadi"] = casadi_min_time(p, N=nominal.N, source=True)
+        cmds = {"workbook": [sys.executable, "-m", "workbook", "lp", "--out", str(Path(tmp) / "u.csv")]}
+        for name, code in scripts.items():
+            (Path(tmp) / f"{name}.py").write_text(code, encoding="utf-8")
+            cmds[name] = [sys.executable, str(Path(tmp) / f"{name}.py")]
         best = {k: float("inf") for k in cmds}
         for _ in range(max(3, repeat)):
-            for name, cmd in cmds.items():          # interleaved: both see the same load
+            for name, cmd in cmds.items():          # interleaved: all see the same load
                 t0 = time.perf_counter()
                 subprocess.run(cmd, check=True, capture_output=True, timeout=600)
                 best[name] = min(best[name], time.perf_counter() - t0)
     rows.append(("Peers: cold process, python -m workbook lp (T = 1 ms)", best["workbook"], 0.6 * best["peer"],
                  f"linprog script {best['peer']:.2f} s: ratio {best['workbook'] / best['peer']:.2f} (goal <= 0.6)"))
-    return rows + _casadi_rows(p, nominal, best["workbook"], repeat)
+    if not casadi:
+        return rows + [("Peers: CasADi", float("nan"), None, "not installed (not a dependency): not compared")]
+    rows.append(("Peers: cold process, python -m workbook lp vs the CasADi script", best["workbook"], None,
+                 f"CasADi script (free t_f, N = {nominal.N}) {best['casadi']:.2f} s: ratio "
+                 f"{best['workbook'] / best['casadi']:.2f}"))
+    return rows + _casadi_rows(p, nominal, repeat)
 
 
-def _casadi_rows(p, nominal, cold_workbook: float, repeat: int):
-    """The search next to the free-final-time CasADi + IPOPT peer (:mod:`~workbook.teaching.peers_casadi`).
+def _casadi_rows(p, nominal, repeat: int):
+    """The search next to the free-final-time CasADi + IPOPT peer, warm (:mod:`~workbook.teaching.peers_casadi`).
 
-    Warm: our search on ``N`` and our continuous minimum time (the same
-    problem as the peer's: ``N`` samples of a free length) against
-    ``casadi_min_time`` at the same ``N``; cold: ``python -m workbook lp``
-    (measured by the caller) against the peer's script. Only where CasADi is
-    installed (it is not a dependency).
+    Our search on ``N`` and our continuous minimum time (the same problem
+    as the peer's: ``N`` samples of a free length) against
+    ``casadi_min_time`` at the same ``N``, interleaved. The caller checks
+    that CasADi is installed (it is not a dependency).
     """
-    import importlib.util
-    if importlib.util.find_spec("casadi") is None:
-        return [("Peers: CasADi", float("nan"), None, "not installed (not a dependency): not compared")]
-    import subprocess
-    import sys
     from ..partII import continuous_min_time, min_time
     from .peers_casadi import casadi_min_time
     out = {}
     best = interleaved_best({"search": lambda: min_time(p),
-                              "continuous": lambda: out.__setitem__("ours", continuous_min_time(p)),
-                              "casadi": lambda: out.__setitem__("peer", casadi_min_time(p, N=nominal.N))},
-                             max(1, min(repeat, 3)))
+                             "continuous": lambda: out.__setitem__("ours", continuous_min_time(p)),
+                             "casadi": lambda: out.__setitem__("peer", casadi_min_time(p, N=nominal.N))},
+                            max(1, min(repeat, 3)))
     ours, peer = out["ours"], out["peer"]
-    rows = [("Peers: warm search T=1 ms vs CasADi + IPOPT (free t_f, same N)", best["search"], None,
+    return [("Peers: warm search T=1 ms vs CasADi + IPOPT (free t_f, same N)", best["search"], None,
              f"CasADi {best['casadi']:.3f} s ({peer.iterations} IPOPT iterations): {best['casadi'] / best['search']:.1f}x "
              f"faster; t_min {nominal.t_min:.4f} s vs its t_f {peer.t_f:.7f} s"),
             ("Peers: warm continuous minimum time vs CasADi + IPOPT", best["continuous"], None,
              f"CasADi {best['casadi']:.3f} s: {best['casadi'] / best['continuous']:.1f}x; t* {ours.t_min:.7f} s vs "
              f"t_f {peer.t_f:.7f} s ({peer.t_f - ours.t_min:+.1e} s)")]
-    cold = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", casadi_min_time(p, N=nominal.N, source=True)], check=True,
-                       capture_output=True, timeout=600)
-        cold = min(cold, time.perf_counter() - t0)
-    rows.append(("Peers: cold process, python -m workbook lp vs the CasADi script", cold_workbook, None,
-                 f"CasADi script {cold:.2f} s: ratio {cold_workbook / cold:.2f}"))
-    return rows
