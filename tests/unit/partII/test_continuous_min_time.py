@@ -66,3 +66,23 @@ def test_convergence_limit_against_the_fine_search(params):
     assert fine.t_min - 1e-4 - 1e-6 < st.t_limit < fine.t_min  # within the fine search's last sample
     assert abs(st.t_limit - t[-1]) < 2e-6                  # the finest t*(N) agrees with the limit
     assert st.t_limit == pytest.approx(CASADI, abs=5e-6)
+
+
+def test_refinement_needs_few_lps_and_meets_the_external_optimum(refined):
+    """With the search's miss slope and a check below each feasible secant step: at most 5 LPs on T at
+    1 ms (8 before), and the bracket still holds the external free-final-time optimum to its tolerance."""
+    assert len(refined.history) <= 5, [(h.t_f, h.step) for h in refined.history]
+    assert refined.t_lo - 1e-6 <= CASADI <= refined.t_min + 1e-6
+
+
+def test_next_step_rules():
+    """The rules of the next T: a check just below a feasible secant step, the slope line with one miss,
+    a nudge off the infeasible end right after a secant step, else bisection."""
+    from workbook.partII.lp.continuous import _next_T
+    tol = 1e-3
+    assert _next_T({}, 0.0, 1.0, tol, 0, None, "secant-feasible") == (1.0 - 0.5 * tol, "check")
+    assert _next_T({0.2: 0.4}, 0.2, 1.0, tol, 0, 1.0, "start") == (pytest.approx(0.6), "secant")   # 0.2 + 0.4 / 1
+    assert _next_T({0.2: 0.4}, 0.2, 1.0, tol, 0, None, "start") == (0.6, "bisect")               # no slope: halve
+    two = {0.1: 0.2, 0.5: 1e-12}                                   # the line reaches 0 at lo = 0.5
+    assert _next_T(two, 0.5, 1.0, tol, 5, None, "secant") == (0.5 + 0.5 * tol, "nudge")           # even when stalled
+    assert _next_T(two, 0.5, 1.0, tol, 5, None, "nudge") == (0.75, "bisect")                      # stalled nudges

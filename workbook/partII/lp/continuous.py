@@ -70,7 +70,8 @@ class TStep:
         ``"start"`` (``t_f = (N - 1) T``), ``"extend"`` (no infeasible
         ``T`` yet: a step down, twice as far each time), ``"secant"``,
         ``"nudge"`` (a secant root just above the infeasible end, moved
-        to ``lo + tol / (2 N)`` to close the bracket) or ``"bisect"``.
+        to ``lo + tol / (2 N)`` to close the bracket), ``"check"`` (just
+        below a feasible secant step, ``T - tol / (2 N)``) or ``"bisect"``.
     """
 
     T: float
@@ -200,8 +201,10 @@ def continuous_min_time(params: TwoMassParameters | None = None, design: str = "
     if search is None and N is None:
         search = min_time(params, design=design, T=spec.T, coarse_T=coarse_T, time_budget=time_budget,
                           **lp_options)
+    slope = None
     if search is not None:
         N, T_hi, lp_hi, t_grid = search.N, search.T, search.lp, search.N * search.T
+        slope = search.boundary[1]
     else:
         N = check_int(N, "N", 2)
         T_hi, t_grid = spec.T, math.nan
@@ -209,12 +212,42 @@ def continuous_min_time(params: TwoMassParameters | None = None, design: str = "
         if not lp_hi.feasible:
             raise ParameterError(f"T = {T_hi} s is not feasible with N = {N} samples (LP {lp_hi.status}, "
                                  f"miss {lp_hi.miss}): give a larger T or N")
-    return _refine(spec, N, T_hi, lp_hi, t_grid, tol, max_lps, time_budget, t0)
+    return _refine(spec, N, T_hi, lp_hi, t_grid, tol, max_lps, time_budget, t0, slope)
+
+
+def _next_T(misses: dict, lo: float, T_hi: float, tol_T: float, stalls: int, slope_T: float | None,
+            step: str) -> tuple[float, str]:
+    """The next sample time to try in ``(lo, T_hi)`` and how it was chosen.
+
+    After a secant step that was feasible, ``T_hi - tol_T / 2`` (``"check"``:
+    the secant root lies just below it, so one LP usually closes the
+    bracket); else the secant root of the misses (with one miss, the line of
+    the search's miss slope ``slope_T`` per second of ``T``), nudged off ``lo``
+    when it falls there (always right after a secant step that landed below
+    the root: the steps from below do not shrink the bracket from above);
+    bisection when there is no model, the root leaves the bracket or secant
+    steps stall.
+    """
+    if step == "secant-feasible" and T_hi - 0.5 * tol_T > lo:
+        return T_hi - 0.5 * tol_T, "check"
+    c = secant_root(misses)
+    if c is None and slope_T and lo in misses:
+        c = lo + misses[lo] / slope_T
+    if c is not None and c < lo + _NUDGE * tol_T and (stalls < _STALLS or step == "secant"):
+        return min(lo + _NUDGE * tol_T, 0.5 * (lo + T_hi)), "nudge"      # root at lo: try to close the bracket
+    if c is None or not lo < c < T_hi or stalls >= _STALLS:
+        return 0.5 * (lo + T_hi), "bisect"
+    return c, "secant"
 
 
 def _refine(spec: LPSpec, N: int, T_hi: float, lp_hi: LPResult, t_grid: float, tol: float, max_lps: int,
-            time_budget: float, t0: float) -> ContinuousMinTime:
-    """The bracket on ``T`` at fixed ``N`` (checked arguments), from the feasible ``T_hi``."""
+            time_budget: float, t0: float, slope: float | None = None) -> ContinuousMinTime:
+    """The bracket on ``T`` at fixed ``N`` (checked arguments), from the feasible ``T_hi``.
+
+    ``slope``: the search's miss per second of ``t_f`` near the boundary (its
+    :attr:`~workbook.partII.lp.search.MinTimeResult.boundary`), for the first
+    step when only one miss is known.
+    """
     T_search, tol_T = T_hi, tol / N
     rb = spec.rigid_bound().t_min / N                 # T below: t_f below the rigid-body bound, infeasible
     hist, misses, undecided = [], {}, []
@@ -252,13 +285,9 @@ def _refine(spec: LPSpec, N: int, T_hi: float, lp_hi: LPResult, t_grid: float, t
                 misses[T_try] = lp.miss
         if T_hi - lo <= tol_T:
             break
-        stalls = stalls + 1 if step in ("secant", "nudge") and 2 * (T_hi - lo) > width else 0
-        c, step = secant_root(misses), "secant"
-        if c is not None and c < lo + _NUDGE * tol_T and stalls < _STALLS:   # root at (or just below) lo
-            c, step = min(lo + _NUDGE * tol_T, 0.5 * (lo + T_hi)), "nudge"      # try to close the bracket
-        elif c is None or not lo < c < T_hi or stalls >= _STALLS:
-            c, step = 0.5 * (lo + T_hi), "bisect"
-        T_try = c
+        stalls = stalls + 1 if step in ("secant", "nudge", "check") and 2 * (T_hi - lo) > width else 0
+        landed = "secant-feasible" if (step == "secant" and lp.feasible) else step
+        T_try, step = _next_T(misses, lo, T_hi, tol_T, stalls, slope * N if slope else None, landed)
     if status == "converged" and not lo_known:        # feasible down to the rigid-body bound: cannot happen
         status = "lp_budget"
     return ContinuousMinTime(t_min=N * T_hi, t_lo=N * lo, N=N, T_star=T_hi, T_search=T_search, t_grid=t_grid,
