@@ -70,9 +70,11 @@ def test_convergence_limit_against_the_fine_search(params):
 
 def test_refinement_needs_few_lps_and_meets_the_external_optimum(refined):
     """With the search's miss slope and a check below each feasible secant step: at most 5 LPs on T at
-    1 ms (8 before), and the bracket still holds the external free-final-time optimum to its tolerance."""
+    1 ms (8 before), and the external free-final-time optimum (6 digits) within one tolerance of the
+    bracket. Which side of the gray band of misses (1e-8 to 1e-7) an LP at the boundary falls on depends
+    on the BLAS kernel, so the bracket itself moves by up to about 5e-6 s between machines."""
     assert len(refined.history) <= 5, [(h.t_f, h.step) for h in refined.history]
-    assert refined.t_lo - 1e-6 <= CASADI <= refined.t_min + 1e-6
+    assert refined.t_lo - refined.tol <= CASADI <= refined.t_min + refined.tol
 
 
 def test_next_step_rules():
