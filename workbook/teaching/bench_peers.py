@@ -101,8 +101,9 @@ def peer_rows(repeat: int):
             scripts["casadi"] = casadi_min_time(p, N=nominal.N, source=True)
         cmds = {"workbook": [sys.executable, "-m", "workbook", "lp", "--out", str(Path(tmp) / "u.csv")]}
         for name, code in scripts.items():
-            (Path(tmp) / f"{name}.py").write_text(code, encoding="utf-8")
-            cmds[name] = [sys.executable, str(Path(tmp) / f"{name}.py")]
+            # not casadi.py: that file would shadow the casadi module in its own process
+            (Path(tmp) / f"peer_{name}_script.py").write_text(code, encoding="utf-8")
+            cmds[name] = [sys.executable, str(Path(tmp) / f"peer_{name}_script.py")]
         best = {k: float("inf") for k in cmds}
         for _ in range(max(3, repeat)):
             for name, cmd in cmds.items():          # interleaved: all see the same load

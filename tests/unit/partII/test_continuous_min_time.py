@@ -78,12 +78,13 @@ def test_refinement_needs_few_lps_and_meets_the_external_optimum(refined):
 
 
 def test_next_step_rules():
-    """The rules of the next T: a check just below a feasible secant step, the slope line with one miss,
-    a nudge off the infeasible end right after a secant step, else bisection."""
+    """The rules of the next T: a check just below a feasible secant step, the slope line with one miss
+    (0.2 + 0.4 / 1, aimed a quarter tolerance above its root), a nudge off the infeasible end right after a
+    secant step, else bisection."""
     from workbook.partII.lp.continuous import _next_T
     tol = 1e-3
     assert _next_T({}, 0.0, 1.0, tol, 0, None, "secant-feasible") == (1.0 - 0.5 * tol, "check")
-    assert _next_T({0.2: 0.4}, 0.2, 1.0, tol, 0, 1.0, "start") == (pytest.approx(0.6), "secant")   # 0.2 + 0.4 / 1
+    assert _next_T({0.2: 0.4}, 0.2, 1.0, tol, 0, 1.0, "start") == (pytest.approx(0.6 + 0.25 * tol), "secant")
     assert _next_T({0.2: 0.4}, 0.2, 1.0, tol, 0, None, "start") == (0.6, "bisect")               # no slope: halve
     two = {0.1: 0.2, 0.5: 1e-12}                                   # the line reaches 0 at lo = 0.5
     assert _next_T(two, 0.5, 1.0, tol, 5, None, "secant") == (0.5 + 0.5 * tol, "nudge")           # even when stalled

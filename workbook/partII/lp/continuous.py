@@ -46,6 +46,10 @@ __all__ = ["T_RESOLUTION", "TStep", "ContinuousMinTime", "ConvergenceStudy", "co
 
 _STALLS = 2          # secant steps in a row that did not halve the bracket before bisecting
 _NUDGE = 0.5         # a secant step within this fraction of tol of the infeasible end is moved to lo + this * tol
+#: A secant step aims this fraction of tol above the root: the LP there is clearly feasible, and the check
+#: half a tol below it clearly infeasible, not in the band of undecided misses just below the root (where the
+#: fallback solvers are tried, about 0.2 s an LP at T = 1 ms).
+_AIM = 0.25
 
 
 @dataclass(frozen=True)
@@ -221,7 +225,7 @@ def _next_T(misses: dict, lo: float, T_hi: float, tol_T: float, stalls: int, slo
 
     After a secant step that was feasible, ``T_hi - tol_T / 2`` (``"check"``:
     the secant root lies just below it, so one LP usually closes the
-    bracket); else the secant root of the misses (with one miss, the line of
+    bracket); else :data:`_AIM` ``tol_T`` above the secant root of the misses (with one miss, the line of
     the search's miss slope ``slope_T`` per second of ``T``), nudged off ``lo``
     when it falls there (always right after a secant step that landed below
     the root: the steps from below do not shrink the bracket from above);
@@ -237,7 +241,7 @@ def _next_T(misses: dict, lo: float, T_hi: float, tol_T: float, stalls: int, slo
         return min(lo + _NUDGE * tol_T, 0.5 * (lo + T_hi)), "nudge"      # root at lo: try to close the bracket
     if c is None or not lo < c < T_hi or stalls >= _STALLS:
         return 0.5 * (lo + T_hi), "bisect"
-    return c, "secant"
+    return min(c + _AIM * tol_T, 0.5 * (c + T_hi)), "secant"     # just above the root: clearly feasible
 
 
 def _refine(spec: LPSpec, N: int, T_hi: float, lp_hi: LPResult, t_grid: float, tol: float, max_lps: int,
