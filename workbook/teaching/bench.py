@@ -336,10 +336,15 @@ def interleaved_best(funcs: dict, repeat: int) -> dict:
 
 def _emulator_process(bench: str):
     """``python -m workbook emulate`` in its own process: ``(process, port)``."""
+    import os
+    import signal
     import subprocess
     import sys
+    # Ctrl-C ends the emulator (as from a terminal) even where the bench itself was started in the
+    # background: a shell's background job ignores SIGINT and its children would inherit that.
     proc = subprocess.Popen([sys.executable, "-m", "workbook", "emulate", "--bench", bench], stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL, text=True)
+                            stderr=subprocess.DEVNULL, text=True,
+                            preexec_fn=(lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)) if os.name == "posix" else None)
     line = proc.stdout.readline()
     port = line.split(" on ", 1)[1].split(" ", 1)[0] if " on " in line else None
     if port is None:

@@ -243,7 +243,10 @@ def test_ctrl_c_stops_a_real_time_run_with_zero_output_and_a_complete_log(tmp_pa
             "print('go', flush=True)\n"
             f"r = run(dev, PDPosition(1.0, 0.0, 0.5, dev.info.u_max, 0.005), 0.005, 30.0, log_path={str(log)!r})\n"
             "print(r.stop_reason, r.n, r.u[-1], dev._u, flush=True)\n")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            # as from a shell: a runner started in the background ignores SIGINT, and children
+                            # inherit that (the run then ends "duration")
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         assert proc.stdout.readline().strip() == "go"
         time.sleep(0.5)
