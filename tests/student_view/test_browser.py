@@ -286,10 +286,32 @@ def _close_notebook(page):
     }}""")
 
 
+# The first code cell still running or not yet run: its index among the code cells, its first line
+# and the last output line it has shown (where a timeout left the notebook).
+_STUCK_JS = f"""() => {{
+  const code = {_PANEL}.content.widgets.filter(c => c.model.type === 'code');
+  const i = code.findIndex(c => c.model.executionCount === null || (c.node.querySelector('.jp-InputPrompt')
+                                  ?.textContent || '').includes('*'));
+  if (i < 0) return 'none';
+  const c = code[i];
+  const lines = c.model.sharedModel.getSource().split('\\n').filter(l => l.trim() && !l.startsWith('#'));
+  const out = c.node.querySelector('.jp-OutputArea') ? c.node.querySelector('.jp-OutputArea').innerText.trim() : '';
+  return `code cell ${{i}} (${{lines[0] || ''}}), last output: ${{out.split('\\n').slice(-1)[0] || 'none'}}`;
+}}"""
+
+
 def _wait_until_run(page) -> dict:
     """Wait until every code cell has run and the kernel is idle; return the notebook's state."""
-    page.wait_for_function(f"() => {{ const s = ({_STATE_JS})(); return s.idle && s.executed === s.code; }}",
-                           timeout=RUN_TIMEOUT_MS, polling=500)
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+    try:
+        page.wait_for_function(f"() => {{ const s = ({_STATE_JS})(); return s.idle && s.executed === s.code; }}",
+                               timeout=RUN_TIMEOUT_MS, polling=500)
+    except PlaywrightTimeout:
+        state = page.evaluate(_STATE_JS)
+        stuck = page.evaluate(_STUCK_JS)
+        raise AssertionError(f"not run within {RUN_TIMEOUT_MS / 1000:.0f} s: {state['executed']} of {state['code']} "
+                             f"code cells have run, kernel {'idle' if state['idle'] else 'busy'}; first cell not "
+                             f"done: {stuck}") from None
     page.wait_for_timeout(500)  # outputs of the last cell, widget views
     return page.evaluate(_STATE_JS)
 
