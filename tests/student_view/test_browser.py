@@ -301,17 +301,19 @@ _STUCK_JS = f"""() => {{
 
 
 def _wait_until_run(page) -> dict:
-    """Wait until every code cell has run and the kernel is idle; return the notebook's state."""
+    """Wait until every code cell has run (or one has failed) and the kernel is idle; return the notebook's state."""
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
     try:
-        page.wait_for_function(f"() => {{ const s = ({_STATE_JS})(); return s.idle && s.executed === s.code; }}",
+        # done, or stopped by an error (Run All runs no cell after one: no need to wait for the timeout)
+        page.wait_for_function(f"() => {{ const s = ({_STATE_JS})(); "
+                               "return s.idle && (s.executed === s.code || s.errors.length > 0); }",
                                timeout=RUN_TIMEOUT_MS, polling=500)
     except PlaywrightTimeout:
         state = page.evaluate(_STATE_JS)
         stuck = page.evaluate(_STUCK_JS)
         raise AssertionError(f"not run within {RUN_TIMEOUT_MS / 1000:.0f} s: {state['executed']} of {state['code']} "
                              f"code cells have run, kernel {'idle' if state['idle'] else 'busy'}; first cell not "
-                             f"done: {stuck}") from None
+                             f"done: {stuck}; errors: {state['errors'] or 'none'}") from None
     page.wait_for_timeout(500)  # outputs of the last cell, widget views
     return page.evaluate(_STATE_JS)
 

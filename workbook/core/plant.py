@@ -115,6 +115,14 @@ class Plant(ABC):
             Time derivative of the state.
         """
 
+    def prepare(self) -> None:
+        """Load now what :meth:`step` would load on first use (decompositions, lazily imported numerics).
+
+        A real-time loop calls it before its first sample, so that no step in the middle of
+        a run pays an import or a set-up (a pause of up to a second on a loaded machine).
+        The default does nothing; plants with such first-use costs override it.
+        """
+
     def step(self, t: float, x: np.ndarray, u: float, dt: float) -> np.ndarray:
         """State after holding input ``u`` for ``dt`` seconds from state ``x`` at ``t``.
 

@@ -54,6 +54,7 @@ class VirtualDevice(Device):
         if not isinstance(info, DeviceInfo):
             raise ParameterTypeError(f"info must be a DeviceInfo, got {type(info).__name__}")
         self.plant, self.info = plant, info
+        plant.prepare()             # now, not at a first event in the middle of a real-time run (or the emulator's)
         self.x0 = plant.check_state(x0)
         self.position_states = tuple(int(i) for i in position_states)
         if len(self.position_states) != info.n_channels or not all(

@@ -37,3 +37,31 @@ def test_bad_settings_are_refused():
         open_bench("two-mass", None)
     with pytest.raises(ParameterError, match="bench options"):
         open_bench("two-mass", "/dev/does-not-exist", params=None)
+
+
+@pytest.mark.parametrize("setting", ["virtual", "emulator"])
+def test_a_run_imports_nothing_once_the_bench_is_open(setting):
+    """Opening a bench prepares its plant (Plant.prepare): no module is imported in the middle of a
+    run. Before, the exact plant imported scipy.optimize at the first stick event, inside the
+    emulator's sampling thread: in a fresh process the host's 0.5 s read timed out (notebook 17's
+    watchdog cell failed on every first run). A fresh process, lock-step: nothing here is timed."""
+    import subprocess
+    import sys
+    if setting == "emulator" and not hasattr(os, "openpty"):
+        pytest.skip("the emulator needs pseudo-terminals")
+    code = ("import sys\n"
+            "from workbook.lab.benches import open_bench\n"
+            f"with open_bench('two-mass', {setting!r}) as dev:\n"
+            "    before = set(sys.modules)\n"
+            "    dev.start(0.005)\n"
+            "    samples = []\n"
+            "    for k in range(60):\n"
+            "        samples.append(dev.read())\n"
+            "        dev.write(0.002 if k < 10 else 0.0)       # a push, then nothing: mass 1 slips, then sticks\n"
+            "    after = set(sys.modules)\n"
+            "c = [s.counts[0] for s in samples]\n"
+            "stuck = any(a == b != 0 for a, b in zip(c, c[1:]))\n"
+            "print(stuck, sorted(after - before))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split(maxsplit=1) == ["True", "[]\n"], out.stdout   # mass 1 moved, then stuck: events located

@@ -11,6 +11,7 @@ re-triggering.
 """
 from __future__ import annotations
 
+import importlib
 import math
 
 import numpy as np
@@ -47,6 +48,12 @@ def _values(fun, xs) -> list:
     if xs.shape[1] <= 4:        # the usual step: plain floats are faster than numpy
         return [r0 * a + r1 * b + r2 * d + r3 * e + c for a, b, d, e in zip(*xs.tolist())]
     return (r0 * xs[0] + r1 * xs[1] + r2 * xs[2] + r3 * xs[3] + c).tolist()
+
+
+def import_root_finder() -> None:
+    """Import the event locator's root finder now (scipy.optimize, 0.2-1.5 s): it is otherwise
+    imported at the first event located, which in a real-time loop is the middle of a run."""
+    importlib.import_module("scipy.optimize")
 
 
 def _brent(f, a: float, b: float, xtol: float, what: str) -> float:

@@ -7,6 +7,7 @@ import numpy as np
 
 from ...core.plant import Plant
 from ...core.validate import check_finite_array, check_positive
+from .crossing import import_root_finder
 from .flows import flows
 from .friction import STICK, FrictionLaw
 from .stickslip import simulate_stickslip
@@ -63,6 +64,12 @@ class TwoMassFriction(Plant):
         As[2, :] = 0.0
         As[:, 2] = 0.0
         self.A_stick = As
+
+    def prepare(self) -> None:
+        """Decompose both modes' flows and import the event locator's root finder now (see
+        :meth:`workbook.core.plant.Plant.prepare`): a real-time bench calls it before sampling."""
+        flows(self)
+        import_root_finder()
 
     @property
     def fc(self) -> float:
