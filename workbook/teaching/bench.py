@@ -197,7 +197,7 @@ def _search_overhead_row(p, repeat: int):
 
     "Bare": Clarabel's set-up and solve of the final LP's data, already
     built (:func:`~workbook.partII.lp.conic.conic_form`); interleaved, best of
-    ``max(5, repeat)``.
+    ``max(10, repeat)`` (about 1 s: with 5 a slow period of the host moved the factor from 2.7 to 3.6).
     """
     import clarabel
     from ..partII import min_time
@@ -211,7 +211,7 @@ def _search_overhead_row(p, repeat: int):
         settings.verbose = False
         cones = [clarabel.ZeroConeT(f["n_zero"]), clarabel.NonnegativeConeT(f["n_nonneg"])]
         clarabel.DefaultSolver(f["P"], f["q"], f["A"], f["b"], cones, settings).solve()
-    best = interleaved_best({"search": lambda: min_time(p), "bare": bare}, max(5, repeat))
+    best = interleaved_best({"search": lambda: min_time(p), "bare": bare}, max(10, repeat))
     fine = len(res.history)
     return ("Part II search overhead T=1 ms: warm default search", best["search"], 3 * best["bare"],
             f"one bare Clarabel solve of its final LP (N={res.N}) {best['bare'] * 1e3:.1f} ms: factor "
