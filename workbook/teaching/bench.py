@@ -460,9 +460,27 @@ def _setup_cell_rows(repeat: int):
     return rows
 
 
+def _cli_start_rows(repeat: int):
+    """``python -m workbook --help`` as a whole process (goal 0.2 s), next to a bare ``python -c pass``.
+
+    Wall time, interleaved, best of ``max(3, repeat)``.
+    """
+    import subprocess
+    import sys
+    cmds = {"help": [sys.executable, "-m", "workbook", "--help"], "bare": [sys.executable, "-c", "pass"]}
+    best = {k: float("inf") for k in cmds}
+    for _ in range(max(3, repeat)):
+        for name, cmd in cmds.items():
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True, timeout=120)
+            best[name] = min(best[name], time.perf_counter() - t0)
+    return [("python -m workbook --help, whole process", best["help"], 0.2,
+             f"wall time, best of {max(3, repeat)}; python -c pass {best['bare'] * 1e3:.0f} ms")]
+
+
 SECTIONS: list[Callable[[int], list]] = [_reference_rows, _partI_rows, _explorer_rows, _explorer_partII_rows,
                                          _partII_rows, _sample_time_rows,
-                                         _stickslip_rows, _lab_rows, _setup_cell_rows]
+                                         _stickslip_rows, _lab_rows, _cli_start_rows, _setup_cell_rows]
 
 
 def _shown(sec: float) -> str:

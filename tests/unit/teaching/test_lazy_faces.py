@@ -1,4 +1,4 @@
-"""The lazy package faces ``workbook.partI``, ``workbook.partII`` and ``workbook.viz`` (PEP 562).
+"""The lazy package faces ``workbook.core``, ``workbook.partI``, ``workbook.partII`` and ``workbook.viz`` (PEP 562).
 
 A face (:func:`workbook.core.lazy.lazy_face`) imports a name's home module only when the name is first
 asked for. What
@@ -19,7 +19,7 @@ import sys
 
 import pytest
 
-FACES = ("workbook.partI", "workbook.partII", "workbook.viz")
+FACES = ("workbook.core", "workbook.partI", "workbook.partII", "workbook.viz")
 
 
 def _fresh_modules(code: str, wanted: tuple[str, ...]) -> list[str]:
