@@ -342,9 +342,9 @@ def _emulator_process(bench: str):
     import sys
     # Ctrl-C ends the emulator (as from a terminal) even where the bench itself was started in the
     # background: a shell's background job ignores SIGINT and its children would inherit that.
+    default_sigint = (lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)) if os.name == "posix" else None
     proc = subprocess.Popen([sys.executable, "-m", "workbook", "emulate", "--bench", bench], stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL, text=True,
-                            preexec_fn=(lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)) if os.name == "posix" else None)
+                            stderr=subprocess.DEVNULL, text=True, preexec_fn=default_sigint)
     line = proc.stdout.readline()
     port = line.split(" on ", 1)[1].split(" ", 1)[0] if " on " in line else None
     if port is None:
@@ -468,12 +468,8 @@ def _cli_start_rows(repeat: int):
     import subprocess
     import sys
     cmds = {"help": [sys.executable, "-m", "workbook", "--help"], "bare": [sys.executable, "-c", "pass"]}
-    best = {k: float("inf") for k in cmds}
-    for _ in range(max(3, repeat)):
-        for name, cmd in cmds.items():
-            t0 = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True, timeout=120)
-            best[name] = min(best[name], time.perf_counter() - t0)
+    best = interleaved_best({name: lambda cmd=cmd: subprocess.run(cmd, check=True, capture_output=True, timeout=120)
+                             for name, cmd in cmds.items()}, max(3, repeat))
     return [("python -m workbook --help, whole process", best["help"], 0.2,
              f"wall time, best of {max(3, repeat)}; python -c pass {best['bare'] * 1e3:.0f} ms")]
 

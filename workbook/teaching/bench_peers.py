@@ -8,8 +8,6 @@ compare equal work. Rows as in :mod:`workbook.teaching.bench`:
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from .bench import best_of, interleaved_best
@@ -104,12 +102,8 @@ def peer_rows(repeat: int):
             # not casadi.py: that file would shadow the casadi module in its own process
             (Path(tmp) / f"peer_{name}_script.py").write_text(code, encoding="utf-8")
             cmds[name] = [sys.executable, str(Path(tmp) / f"peer_{name}_script.py")]
-        best = {k: float("inf") for k in cmds}
-        for _ in range(max(3, repeat)):
-            for name, cmd in cmds.items():          # interleaved: all see the same load
-                t0 = time.perf_counter()
-                subprocess.run(cmd, check=True, capture_output=True, timeout=600)
-                best[name] = min(best[name], time.perf_counter() - t0)
+        best = interleaved_best({name: lambda cmd=cmd: subprocess.run(cmd, check=True, capture_output=True, timeout=600)
+                                 for name, cmd in cmds.items()}, max(3, repeat))   # all see the same load
     rows.append(("Peers: cold process, python -m workbook lp (T = 1 ms)", best["workbook"], 0.6 * best["peer"],
                  f"linprog script {best['peer']:.2f} s: ratio {best['workbook'] / best['peer']:.2f} (goal <= 0.6)"))
     if not casadi:
